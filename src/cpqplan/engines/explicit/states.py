@@ -1,0 +1,186 @@
+"""Consistent states and their successors, by constraint propagation and then assembly.
+
+Each quantity starts with its candidate values (from the transition table, or every value for an
+initial state). Constraints whose precondition is decided by the candidates filter them (every kept
+value has a support among the others'); preconditions are re-decided as candidates shrink, to a
+fixpoint. Only then are full states assembled, by backtracking in which every remaining rule is
+checked as soon as all its quantities have values. The cross product is never built.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+
+from ...model import constraints as C
+from ...model.conditions import TRUE, Condition
+from ...model.problem import Problem
+from ...semantics import transitions
+from ...semantics.qualitative import holds
+
+Value = tuple[int, int]
+State = tuple[Value, ...]
+MAX_FILTER_PRODUCT = 343
+
+
+class _Item:
+    """A guarded check: where ``guard`` holds, ``con`` must hold (``con`` None: the guard is forbidden)."""
+
+    __slots__ = ("con", "guard", "name", "vars")
+
+    def __init__(self, guard: Condition, con: C.Constraint | None, name: str) -> None:
+        self.guard, self.con, self.name = guard, con, name
+        refs = set(guard.refs()) | (set(con.refs) if con is not None else set())
+        self.vars = tuple(sorted({q for step, q in refs if step == 0}))
+
+
+class StateSpace:
+    """Successor generation for one problem (qualitative part; the quantitative check is separate)."""
+
+    def __init__(self, problem: Problem) -> None:
+        self.problem = problem
+        self.model = problem.model
+        self.quantities = self.model.quantities
+        items = []
+        for rule in self.model.rules:
+            items += [_Item(rule.when, con, rule.name) for con in rule.constraints]
+        items += [_Item(f.when, None, f"forbidden {f.name}") for f in self.model.forbidden]
+        items += [_Item(c, None, f"never {c.text}") for c in problem.never]
+        items += [_Item(TRUE, C.Require(c.text, c), f"always {c.text}") for c in problem.always]
+        self.state_items = items
+        self.transition_items = [
+            _Item(rule.when, con, rule.name) for rule in self.model.transition_rules for con in rule.constraints
+        ]
+        self._cache: dict[tuple[State, int], list[State]] = {}
+
+    # --- public -----------------------------------------------------------------------------
+    def initial_states(self) -> list[State]:
+        """Every consistent completion of the (possibly partial) initial state."""
+        domains = []
+        for q in self.quantities:
+            allowed = self.problem.initial.get(q.index)
+            dirs = (0,) if q.discrete else (-1, 0, 1)
+            domains.append([(m, d) for m in q.magnitudes for d in dirs
+                            if allowed is None or allowed.contains(m, d)])
+        return self.solve(domains, None, self.state_items)
+
+    def successors(self, state: State, depth: int, fixed: dict[int, Value] | None = None) -> list[State]:
+        """All consistent successors of the state at ``depth`` (fixed: control values held)."""
+        key = (state, depth % 2 if self.problem.semantics == "kuipers" else 0)
+        if fixed is None and key in self._cache:
+            return self._cache[key]
+        domains = []
+        for q in self.quantities:
+            cands = transitions.successors(state[q.index], q.top, self.problem.semantics, depth, q.discrete)
+            cands = [v for v in cands if q.reachable(v[0])]
+            if fixed and q.index in fixed:
+                cands = [v for v in cands if v == fixed[q.index]]
+            domains.append(cands)
+        result = self.solve(domains, state, self.state_items + self.transition_items)
+        if self.problem.semantics == "bratko":
+            result = [s for s in result if s != state]
+        if fixed is None:
+            self._cache[key] = result
+        return result
+
+    def active(self, state: State, prev: State | None = None) -> list[C.Constraint]:
+        """The constraints enforced in ``state`` (transition rules' next-state ones too, given prev)."""
+        def get(step: int, q: int) -> Value:
+            return state[q] if step == 0 else prev[q]  # type: ignore[index]
+
+        out = [con for rule in self.model.rules if rule.when.holds(get) for con in rule.constraints]
+        if prev is not None:
+            out += [con for rule in self.model.transition_rules if rule.when.holds(get)
+                    for con in rule.constraints if all(step == 0 for step, _ in con.refs)]
+        return out
+
+    def is_quiescent(self, state: State) -> bool:
+        return all(d == 0 for _, d in state)
+
+    # --- the solver -------------------------------------------------------------------------
+    def solve(self, domains: Sequence[list[Value]], prev: State | None, items: Sequence[_Item]) -> list[State]:
+        doms = [list(d) for d in domains]
+        if any(not d for d in doms):
+            return []
+
+        def dom(step: int, q: int) -> Sequence[Value]:
+            return doms[q] if step == 0 else (prev[q],)  # type: ignore[index]
+
+        pending = list(items)
+        changed = True
+        while changed:
+            changed = False
+            undecided = []
+            for item in pending:
+                can_true, can_false = item.guard.possible(dom)
+                if not can_true:
+                    continue
+                if can_false:
+                    undecided.append(item)
+                    continue
+                if item.con is None:
+                    return []
+                outcome = self._filter(item.con, doms, prev)
+                if outcome is None:
+                    return []
+                changed |= outcome
+                if len(item.vars) > 1:
+                    undecided.append(item)
+            pending = undecided
+        return self._assemble(doms, prev, pending)
+
+    def _filter(self, con: C.Constraint, doms: list[list[Value]], prev: State | None) -> bool | None:
+        """Keep only supported values of the constraint's quantities; None if one runs empty."""
+        vars_ = sorted({q for step, q in con.refs if step == 0})
+        size = 1
+        for q in vars_:
+            size *= len(doms[q])
+        if size > MAX_FILTER_PRODUCT:
+            return False
+        supported: list[set[Value]] = [set() for _ in vars_]
+        position = {q: i for i, q in enumerate(vars_)}
+        for combo in itertools.product(*(doms[q] for q in vars_)):
+            def get(step: int, q: int, combo=combo) -> Value:
+                return combo[position[q]] if step == 0 else prev[q]  # type: ignore[index]
+            if holds(con, get):
+                for i, v in enumerate(combo):
+                    supported[i].add(v)
+        changed = False
+        for i, q in enumerate(vars_):
+            if len(supported[i]) < len(doms[q]):
+                doms[q] = [v for v in doms[q] if v in supported[i]]
+                changed = True
+                if not doms[q]:
+                    return None
+        return changed
+
+    def _assemble(self, doms: list[list[Value]], prev: State | None, items: Sequence[_Item]) -> list[State]:
+        order = sorted(range(len(doms)), key=lambda q: (len(doms[q]) > 1, len(doms[q])))
+        rank = {q: i for i, q in enumerate(order)}
+        checks: list[list[_Item]] = [[] for _ in order]
+        for item in items:
+            last = max((rank[q] for q in item.vars), default=0)
+            checks[last].append(item)
+        values: list[Value] = [(0, 0)] * len(doms)
+        out: list[State] = []
+
+        def get(step: int, q: int) -> Value:
+            return values[q] if step == 0 else prev[q]  # type: ignore[index]
+
+        def ok(item: _Item) -> bool:
+            if not item.guard.holds(get):
+                return True
+            return item.con is not None and holds(item.con, get)
+
+        def extend(i: int) -> None:
+            if i == len(order):
+                out.append(tuple(values))
+                return
+            q = order[i]
+            for v in doms[q]:
+                values[q] = v
+                if all(ok(item) for item in checks[i]):
+                    extend(i + 1)
+
+        extend(0)
+        return out

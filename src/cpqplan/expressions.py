@@ -1,0 +1,89 @@
+"""Safe evaluation of arithmetic expressions over model parameters (never ``eval``).
+
+Landmark values and parameter defaults may be written as ``x_step + f_length``, ``2*h``, ``pi/2 * rad``
+or ``20 cm``. Names resolve to parameters first, then to the constants ``pi`` and ``e``, then to units.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import operator
+from collections.abc import Mapping
+
+import pint
+import simpleeval
+
+from .units import looks_like_quantity, parse_quantity, registry
+
+FUNCTIONS = {
+    "sqrt": lambda x: x ** 0.5,
+    "abs": abs,
+    "min": min,
+    "max": max,
+    "sin": lambda x: math.sin(_radians(x)),
+    "cos": lambda x: math.cos(_radians(x)),
+    "tan": lambda x: math.tan(_radians(x)),
+}
+CONSTANTS = {"pi": math.pi, "e": math.e}
+
+
+def _power(base, exponent):
+    if abs(float(getattr(exponent, "magnitude", exponent))) > 100:
+        raise ValueError("exponent too large")
+    return operator.pow(base, exponent)
+
+
+# plain arithmetic only: the operands are numbers and pint quantities, never strings or containers
+OPERATORS = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: _power,
+    ast.USub: operator.neg,
+    ast.UAdd: operator.pos,
+}
+
+
+def _radians(x: pint.Quantity | float) -> float:
+    if isinstance(x, pint.Quantity):
+        return float(x.to("rad").magnitude)
+    return float(x)
+
+
+def evaluate(expression: str | float | int, parameters: Mapping[str, pint.Quantity]) -> pint.Quantity | float:
+    """Evaluate ``expression``; raises ValueError with a readable reason on any failure."""
+    if isinstance(expression, bool):
+        raise ValueError("a boolean is not a number")
+    if isinstance(expression, int | float):
+        return float(expression)
+    text = str(expression).strip()
+    if looks_like_quantity(text):
+        return parse_quantity(text)
+
+    def resolve(node):  # simpleeval name handler
+        name = node.id
+        if name in parameters:
+            return parameters[name]
+        if name in CONSTANTS:
+            return CONSTANTS[name]
+        try:
+            return registry().Quantity(1, name)
+        except (pint.UndefinedUnitError, AttributeError, ValueError) as exc:
+            raise ValueError(f"unknown name {name!r} (not a parameter, constant or unit)") from exc
+
+    evaluator = simpleeval.SimpleEval(operators=OPERATORS, functions=FUNCTIONS, names=resolve)
+    try:
+        value = evaluator.eval(text)
+    except ValueError:
+        raise
+    except (simpleeval.InvalidExpression, SyntaxError) as exc:
+        raise ValueError(f"cannot evaluate {text!r}: {exc}") from exc
+    except pint.DimensionalityError as exc:
+        raise ValueError(f"units do not match in {text!r}: {exc}") from exc
+    except (TypeError, ZeroDivisionError, OverflowError) as exc:
+        raise ValueError(f"cannot evaluate {text!r}: {exc}") from exc
+    if isinstance(value, bool) or not isinstance(value, int | float | pint.Quantity):
+        raise ValueError(f"{text!r} does not evaluate to a number")
+    return value

@@ -1,0 +1,103 @@
+"""Read model files: YAML, ``extends`` (include a base model, then add or override), schema checks."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+
+from ..errors import ModelError
+from .compiled import CompiledModel, compile_model
+from .spec import Model, Value
+
+MERGED_BY_NAME = ("parameters", "quantities", "scenarios")
+
+
+def read_yaml(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ModelError(f"cannot read the file: {exc.strerror}", source=str(path)) from exc
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
+        reason = getattr(exc, "problem", None) or str(exc)
+        raise ModelError(f"malformed YAML: {reason}", source=str(path), field=where) from exc
+    if not isinstance(data, dict):
+        raise ModelError("a model file must be a YAML mapping (name:, quantities:, rules:, ...)", source=str(path))
+    return data
+
+
+def _merge(base: dict[str, Any], child: dict[str, Any]) -> dict[str, Any]:
+    """Child fields override the base's; named collections merge by name; rules merge by rule name."""
+    out = dict(base)
+    for key, value in child.items():
+        if key in MERGED_BY_NAME and isinstance(base.get(key), dict) and isinstance(value, dict):
+            out[key] = {**base[key], **value}
+        elif key in ("rules", "forbidden") and isinstance(base.get(key), list) and isinstance(value, list):
+            merged = {r.get("name"): r for r in base[key] if isinstance(r, dict)}
+            for r in value:
+                merged[r.get("name") if isinstance(r, dict) else id(r)] = r
+            out[key] = list(merged.values())
+        else:
+            out[key] = value
+    for name in child.get("remove_rules", []) or []:
+        out["rules"] = [r for r in out.get("rules", []) if r.get("name") != name]
+    out.pop("remove_rules", None)
+    return out
+
+
+def load_raw(path: Path, _chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """The YAML mapping with every ``extends`` resolved (paths relative to the including file)."""
+    path = path.resolve()
+    if path in _chain:
+        raise ModelError("extends forms a cycle: " + " -> ".join(p.name for p in (*_chain, path)),
+                         source=str(path))
+    data = read_yaml(path)
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    if not isinstance(parent, str):
+        raise ModelError("extends must be a path to a model file", source=str(path), field="extends")
+    base_path = (path.parent / parent)
+    if not base_path.exists():
+        raise ModelError(f"the model it extends does not exist: {parent}", source=str(path), field="extends")
+    return _merge(load_raw(base_path, (*_chain, path)), data)
+
+
+def validation_details(exc: ValidationError) -> list[str]:
+    details = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"] if not str(p).startswith("function-"))
+        msg = err["msg"].removeprefix("Value error, ")
+        details.append(f"{loc or '(top level)'}: {msg}")
+    return details
+
+
+def spec_from_dict(data: Mapping[str, Any], source: str | None = None) -> Model:
+    try:
+        return Model.model_validate(dict(data))
+    except ValidationError as exc:
+        raise ModelError("the model does not follow the schema", source=source,
+                         details=validation_details(exc)) from exc
+
+
+def load_spec(path: str | Path) -> Model:
+    path = Path(path)
+    return spec_from_dict(load_raw(path), source=str(path))
+
+
+def load_model(path: str | Path, overrides: Mapping[str, Value] | None = None) -> CompiledModel:
+    """Load, validate and compile a model file (``overrides`` set parameter values)."""
+    path = Path(path)
+    spec = load_spec(path)
+    return compile_model(spec, overrides, source=str(path))
+
+
+def dump_yaml(spec: Model) -> str:
+    return yaml.safe_dump(spec.model_dump(), sort_keys=False, allow_unicode=True)

@@ -1,0 +1,1 @@
+"""The QSIM semantics shared by the engines: transition tables, constraint checks, witness bounds."""

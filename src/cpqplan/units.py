@@ -1,0 +1,55 @@
+"""Units: one pint registry for the whole library, and parsing of user values like ``20cm``."""
+
+from __future__ import annotations
+
+import re
+from functools import cache
+
+import pint
+
+_NUMBER_WITH_UNIT = re.compile(r"^\s*([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*([A-Za-z_°][\w/*^ .°]*)?\s*$")
+
+
+@cache
+def registry() -> pint.UnitRegistry:
+    """The shared registry (cached on disk by pint, so start-up stays fast)."""
+    return pint.UnitRegistry(cache_folder=":auto:", autoconvert_offset_to_baseunit=True)
+
+
+def unit(name: str) -> pint.Unit:
+    """Parse a unit name (``cm``, ``deg``, ``cm/s``, ``1`` for dimensionless)."""
+    if name.strip() in ("", "1", "dimensionless"):
+        return registry().dimensionless
+    try:
+        return registry().Unit(name)
+    except (pint.UndefinedUnitError, AttributeError, ValueError, TypeError) as exc:
+        raise ValueError(f"unknown unit {name!r}") from exc
+
+
+def looks_like_quantity(text: str) -> bool:
+    """True for a plain number with an optional unit, such as ``20cm`` or ``0.2 m``."""
+    return bool(_NUMBER_WITH_UNIT.match(text))
+
+
+def parse_quantity(text: str) -> pint.Quantity:
+    """Parse ``20cm``, ``0.2 m`` or ``90 deg`` into a pint quantity (a bare number is dimensionless)."""
+    match = _NUMBER_WITH_UNIT.match(text)
+    if not match:
+        raise ValueError(f"not a number with a unit: {text!r}")
+    number, unit_text = float(match.group(1)), match.group(5)
+    return registry().Quantity(number, unit(unit_text) if unit_text else registry().dimensionless)
+
+
+def magnitude_in(value: pint.Quantity | float, target: pint.Unit) -> float:
+    """The magnitude of ``value`` in ``target`` units; a bare number is taken to be in ``target``."""
+    if not isinstance(value, pint.Quantity):
+        return float(value)
+    if value.dimensionless and not target.dimensionality:
+        return float(value.to(target).magnitude)
+    if value.dimensionless:
+        # a dimensionless result in a quantity with a unit: the number is meant in that unit
+        return float(value.magnitude)
+    try:
+        return float(value.to(target).magnitude)
+    except pint.DimensionalityError as exc:
+        raise ValueError(f"{value:~P} cannot be converted to {target:~P}") from exc
