@@ -92,6 +92,9 @@ def evaluate_parameters(spec: ModelSpec, overrides: Mapping[str, Value], problem
         try:
             value = evaluate(raw, values)
             target = unit(param.unit) if param.unit is not None else None
+            if target is None and name in overrides:  # an override keeps the default's dimension
+                default = evaluate(param.default, values)
+                target = default.units if isinstance(default, pint.Quantity) else None
             if not isinstance(value, pint.Quantity):
                 value = registry().Quantity(value, target if target is not None else registry().dimensionless)
             elif target is not None:
@@ -100,6 +103,7 @@ def evaluate_parameters(spec: ModelSpec, overrides: Mapping[str, Value], problem
         except ValueError as exc:
             where = f"set.{name}" if name in overrides else path
             problems.add(where, str(exc))
+            values[name] = registry().Quantity(math.nan)  # keeps later fields from reporting it again
     return values
 
 
@@ -166,7 +170,8 @@ def _compile_quantities(spec: ModelSpec, params: dict[str, pint.Quantity],
                 values.append(None)
                 continue
             try:
-                values.append(magnitude_in(evaluate(lm.value, params), qunit))
+                value = magnitude_in(evaluate(lm.value, params), qunit)
+                values.append(None if math.isnan(value) else value)  # nan: a parameter already reported
             except ValueError as exc:
                 problems.add(f"{path}.landmarks[{k}]({lm.name})", str(exc))
                 values.append(None)

@@ -87,9 +87,16 @@ def spec_from_dict(data: Mapping[str, Any], source: str | None = None) -> Model:
                          details=validation_details(exc)) from exc
 
 
-def load_spec(path: str | Path) -> Model:
+def load_spec(path: str | Path, source: str | None = None) -> Model:
     path = Path(path)
-    return spec_from_dict(load_raw(path), source=str(path))
+    source = source or str(path)
+    try:
+        return spec_from_dict(load_raw(path), source=source)
+    except ModelError as exc:
+        if exc.source and exc.source != source and Path(exc.source).resolve() == path.resolve():
+            exc.source = source
+            exc.args = (exc.message(),)
+        raise
 
 
 def load_model(path: str | Path, overrides: Mapping[str, Value] | None = None) -> CompiledModel:

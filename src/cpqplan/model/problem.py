@@ -159,15 +159,20 @@ def select_scenario(spec: ModelSpec, name: str | None, source: str | None = None
 
 def load_problem(model_path: str | Path, scenario: str | None = None, *, problem_file: str | Path | None = None,
                  overrides: Mapping[str, Value] | None = None, semantics: Semantics | None = None,
-                 quantitative: bool | None = None, horizon: int | None = None) -> Problem:
-    """Load a model file and one of its scenarios (or a separate problem file) as a Problem."""
-    spec = load_spec(model_path)
+                 quantitative: bool | None = None, horizon: int | None = None,
+                 source: str | None = None) -> Problem:
+    """Load a model file and one of its scenarios (or a separate problem file) as a Problem.
+
+    ``source`` is how messages name the model (default: the path as given).
+    """
+    source = source or str(model_path)
+    spec = load_spec(model_path, source=source)
     if problem_file is not None:
         chosen = _scenario_from_file(Path(problem_file))
     else:
-        chosen = select_scenario(spec, scenario, str(model_path))
+        chosen = select_scenario(spec, scenario, source)
     merged = {**chosen.set, **(overrides or {})}
-    model = compile_model(spec, merged, source=str(model_path))
+    model = compile_model(spec, merged, source=source)
     return build_problem(model, chosen, semantics=semantics, quantitative=quantitative, horizon=horizon)
 
 

@@ -1,0 +1,263 @@
+"""The ``cpqplan`` command line: models, plan, simulate, validate.
+
+Exit codes (README, "Exit codes"): a plan status maps to its own code (0 for SOLVED_OPTIMALLY);
+bad input exits 2 (usage), 3 (model), 4 (problem) or 5 (plan file); an INVALID plan exits 6.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+import traceback
+from enum import Enum
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from cpqplan.errors import CpqplanError, ProblemError
+from cpqplan.status import Status
+
+from . import render
+
+INVALID_PLAN_EXIT = 6
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Qualitative planning with quantitative constraints.")
+console = Console()
+errors = Console(stderr=True)
+STATE = {"debug": False}
+
+
+class SemanticsChoice(str, Enum):
+    bratko = "bratko"
+    kuipers = "kuipers"
+
+
+class SearchChoice(str, Enum):
+    astar = "astar"
+    bfs = "bfs"
+
+
+class HeuristicChoice(str, Enum):
+    max = "max"
+    total = "total"
+    zero = "zero"
+
+
+ModelArg = Annotated[str, typer.Argument(help="A model file, or the name of a shipped model (see `cpqplan models`).")]
+ScenarioOpt = Annotated[str | None, typer.Option("--scenario", "-s", help="Scenario of the model to use (default: "
+                                                 "the model's default scenario).")]
+ProblemOpt = Annotated[Path | None, typer.Option("--problem", help="A problem file (initial, goal, path, options) "
+                                                 "instead of a scenario.")]
+SetOpt = Annotated[list[str] | None, typer.Option("--set", help="Override a parameter: NAME=VALUE with a unit, "
+                                                  "e.g. --set h=20cm or --set h=0.2m. Repeatable.")]
+SemOpt = Annotated[SemanticsChoice | None, typer.Option("--semantics", help="Transition semantics (default: the "
+                                                        "scenario's, else bratko).")]
+QuantOpt = Annotated[bool | None, typer.Option("--quantitative/--qualitative", help="Switch the numeric layer on "
+                                               "or off (default: the scenario's).")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of tables.")]
+
+
+@app.callback()
+def _main(debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks for errors.")] = False) -> None:
+    STATE["debug"] = debug
+
+
+def _overrides(items: list[str] | None) -> dict[str, str]:
+    out = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise typer.BadParameter(f"{item!r} is not NAME=VALUE (e.g. h=20cm)", param_hint="--set")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _fail(exc: BaseException) -> None:
+    if isinstance(exc, CpqplanError):
+        errors.print(f"[bold red]{exc.kind}:[/bold red] {exc.message()}", highlight=False, markup=True)
+        code = exc.exit_code
+    else:
+        errors.print(f"[bold red]internal error:[/bold red] {type(exc).__name__}: {exc}", highlight=False)
+        code = Status.INTERNAL_ERROR.exit_code
+    if STATE["debug"]:
+        errors.print(traceback.format_exc(), highlight=False, markup=False)
+    raise typer.Exit(code)
+
+
+def _load(model: str, scenario: str | None, problem: Path | None, overrides: dict[str, str],
+          semantics: SemanticsChoice | None, quantitative: bool | None, horizon: int | None = None):
+    from cpqplan.model.problem import load_problem
+    from cpqplan.shipped import resolve_model
+
+    try:
+        path, label = resolve_model(model)
+    except KeyError as exc:
+        raise ProblemError(exc.args[0], field="MODEL") from exc
+    return load_problem(path, scenario, problem_file=problem, overrides=overrides,
+                        semantics=semantics.value if semantics else None, quantitative=quantitative,
+                        horizon=horizon, source=label)
+
+
+def _write_json(path: Path, data: Any) -> None:
+    """Write atomically, so a failed run leaves no partial file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(data, fh, indent=2)
+        fh.write("\n")
+    os.replace(tmp, path)
+
+
+@app.command("models")
+def models_cmd(as_json: JsonOpt = False) -> None:
+    """List the shipped models and their scenarios."""
+    from cpqplan.model.loader import load_spec
+    from cpqplan.shipped import shipped_models
+
+    try:
+        rows = []
+        for name, path in shipped_models().items():
+            spec = load_spec(path)
+            rows.append({"name": name, "doc": " ".join(spec.doc.split()),
+                         "scenarios": list(spec.scenarios), "default": spec.default_scenario})
+    except Exception as exc:  # noqa: BLE001 - every failure becomes a documented exit code
+        _fail(exc)
+    if as_json:
+        console.print_json(json.dumps(rows))
+        return
+    table = Table(title="Shipped models", header_style="bold")
+    for col in ("model", "scenarios (default first)", "description"):
+        table.add_column(col, overflow="fold")
+    for row in rows:
+        scen = sorted(row["scenarios"], key=lambda s: s != row["default"])
+        table.add_row(row["name"], ", ".join(scen), row["doc"][:160])
+    console.print(table)
+
+
+@app.command("plan")
+def plan_cmd(
+    model: ModelArg,
+    scenario: ScenarioOpt = None,
+    problem: ProblemOpt = None,
+    set_: SetOpt = None,
+    semantics: SemOpt = None,
+    quantitative: QuantOpt = None,
+    search: Annotated[SearchChoice, typer.Option(help="astar (best-first with a QMD heuristic) or bfs.")] = SearchChoice.astar,
+    heuristic: Annotated[HeuristicChoice, typer.Option(help="A* heuristic: max (MaxQMD, admissible), total "
+                                                       "(TotalQMD, not admissible), zero (uniform cost).")] = HeuristicChoice.max,
+    horizon: Annotated[int | None, typer.Option(min=0, help="Largest plan length (transitions) to search.")] = None,
+    timeout: Annotated[float | None, typer.Option(min=0, help="Seconds before giving up (status TIMEOUT).")] = None,
+    max_expansions: Annotated[int | None, typer.Option(min=1, help="Expansion budget.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write the plan JSON here.")] = None,
+    validate: Annotated[bool, typer.Option("--validate", help="Check the plan with the independent validator.")] = False,
+    as_json: JsonOpt = False,
+) -> None:
+    """Find a shortest plan from the initial state to the goal."""
+    from cpqplan.engines.explicit import plan as run_plan
+    from cpqplan.validate import validate_plan
+
+    try:
+        prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative, horizon)
+        result = run_plan(prob, search=search.value, heuristic=heuristic.value, timeout=timeout,
+                          max_expansions=max_expansions)
+        verdict = validate_plan(prob, result.plan) if (validate and result.plan is not None) else None
+    except typer.BadParameter:
+        raise
+    except Exception as exc:  # noqa: BLE001
+        _fail(exc)
+    data = result.plan.to_dict(result.status, result.stats) if result.plan else {
+        "format": "cpqplan.result", "status": result.status.value, "reason": result.reason, "stats": result.stats}
+    if verdict is not None:
+        data["validation"] = verdict.to_dict()
+    if as_json:
+        console.print_json(json.dumps(data))
+    else:
+        render.print_result(console, result)
+        if verdict is not None:
+            console.print(f"validator: {verdict}")
+    if verdict is not None and not verdict.valid:
+        errors.print(f"[bold red]internal error:[/bold red] the engine returned a plan the validator rejects: {verdict}")
+        raise typer.Exit(Status.INTERNAL_ERROR.exit_code)
+    if out is not None and result.plan is not None:
+        _write_json(out, data)
+    raise typer.Exit(result.status.exit_code)
+
+
+@app.command("simulate")
+def simulate_cmd(
+    model: ModelArg,
+    depth: Annotated[int, typer.Option("--depth", "-d", min=0, help="Longest behaviour, in transitions.")] = 20,
+    scenario: ScenarioOpt = None,
+    problem: ProblemOpt = None,
+    set_: SetOpt = None,
+    semantics: SemOpt = None,
+    quantitative: QuantOpt = None,
+    hold_controls: Annotated[bool, typer.Option("--hold-controls", help="Keep every control quantity at its "
+                                                "initial value (QSIM under one fixed action).")] = False,
+    as_json: JsonOpt = False,
+) -> None:
+    """List every behaviour from the initial state up to a depth (as a tree)."""
+    from cpqplan.engines.explicit import simulate
+
+    try:
+        prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative)
+        sim = simulate(prob, depth, hold_controls=hold_controls)
+    except typer.BadParameter:
+        raise
+    except Exception as exc:  # noqa: BLE001
+        _fail(exc)
+    if as_json:
+        console.print_json(json.dumps({
+            "format": "cpqplan.simulation", "count": len(sim.behaviours), "ends": sim.counts(),
+            "states_generated": sim.states_generated, "truncated": sim.truncated,
+            "behaviours": [{"end": b.end, "length": b.plan.length, "states": b.plan.to_dict()["states"]}
+                           for b in sim.behaviours]}))
+    else:
+        render.print_simulation(console, sim)
+
+
+@app.command("validate")
+def validate_cmd(
+    model: ModelArg,
+    plan_file: Annotated[Path, typer.Argument(help="A plan JSON file (from `cpqplan plan --out`).")],
+    scenario: ScenarioOpt = None,
+    problem: ProblemOpt = None,
+    set_: SetOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Check a plan file against a model: VALID, or INVALID with the first broken rule (exit 6)."""
+    from cpqplan.plan import read_plan_file
+    from cpqplan.validate import validate_plan
+
+    try:
+        data = read_plan_file(plan_file)
+        overrides = {**data.get("set", {}), **_overrides(set_)}
+        semantics = SemanticsChoice(data["semantics"]) if data.get("semantics") in ("bratko", "kuipers") else None
+        prob = _load(model, scenario or data.get("scenario"), problem, overrides, semantics,
+                     bool(data.get("quantitative", True)))
+        verdict = validate_plan(prob, data)
+    except typer.BadParameter:
+        raise
+    except Exception as exc:  # noqa: BLE001
+        _fail(exc)
+    if as_json:
+        console.print_json(json.dumps(verdict.to_dict()))
+    else:
+        console.print(str(verdict), highlight=False)
+    raise typer.Exit(0 if verdict.valid else INVALID_PLAN_EXIT)
+
+
+def main() -> None:
+    try:
+        app()
+    except KeyboardInterrupt:
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,58 @@
+"""Constructors for constraints in the Python API: ``rules.mplus("x", "y", corr=[("zero", "zero")])``.
+
+They build the same records a YAML file does, so a model built in Python round-trips to YAML.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from .model.spec import Constraint, Rule
+
+Corr = Iterable[Sequence[str]]
+
+
+def _make(kind: str, args: Sequence[str], corr: Corr = ()) -> Constraint:
+    return Constraint(kind=kind, args=tuple(args), corr=tuple(tuple(c) for c in corr))
+
+
+def mplus(x: str, y: str, corr: Corr = ()) -> Constraint:
+    return _make("M+", (x, y), corr)
+
+
+def mminus(x: str, y: str, corr: Corr = ()) -> Constraint:
+    return _make("M-", (x, y), corr)
+
+
+def add(x: str, y: str, z: str, corr: Corr = ()) -> Constraint:
+    """sum(x, y, z): x + y = z."""
+    return _make("sum", (x, y, z), corr)
+
+
+def minus(x: str, y: str, corr: Corr = ()) -> Constraint:
+    return _make("minus", (x, y), corr)
+
+
+def mult(x: str, y: str, z: str, corr: Corr = ()) -> Constraint:
+    return _make("mult", (x, y, z), corr)
+
+
+def deriv(x: str, y: str) -> Constraint:
+    return _make("deriv", (x, y))
+
+
+def constant(x: str, landmark: str | None = None) -> Constraint:
+    return _make("constant", (x,) if landmark is None else (x, landmark))
+
+
+def function(x: str, y: str, points: Iterable[Sequence[str]]) -> Constraint:
+    return Constraint(kind="function", args=(x, y), points=tuple((a, b) for a, b in points))
+
+
+def require(condition: str) -> Constraint:
+    return Constraint(kind="require", condition=condition)
+
+
+def rule(name: str, *constraints: Constraint, when: str = "true", transition: bool = False,
+         doc: str = "") -> Rule:
+    return Rule(name=name, when=when, transition=transition, constraints=list(constraints), doc=doc)

@@ -1,0 +1,33 @@
+"""Where the shipped models are: inside the installed package, or ``models/`` of a source checkout."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+_PACKAGED = Path(__file__).parent / "shipped_models"
+_CHECKOUT = Path(__file__).resolve().parents[2] / "models"
+
+
+def models_dir() -> Path:
+    return _PACKAGED if _PACKAGED.is_dir() else _CHECKOUT
+
+
+def shipped_models() -> dict[str, Path]:
+    """Shipped model files by name (the file stem)."""
+    return {p.stem: p for p in sorted(models_dir().glob("*.yaml"))}
+
+
+def shipped_model(name: str) -> Path:
+    """The path of a shipped model by name; KeyError lists the known names."""
+    models = shipped_models()
+    if name not in models:
+        raise KeyError(f"no shipped model {name!r} (shipped: {', '.join(models)})")
+    return models[name]
+
+
+def resolve_model(ref: str) -> tuple[Path, str]:
+    """A model argument (a file path, or a shipped model's name) as (path, name for messages)."""
+    path = Path(ref)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return path, ref
+    return shipped_model(ref), f"{ref} (shipped model)"

@@ -1,0 +1,341 @@
+"""The independent plan validator.
+
+It re-reads a plan (states by their labels) and checks it against the semantics of
+docs/semantics.md with code of its own: it evaluates conditions, constraints, transitions and
+witnesses itself and calls none of the engines' checking code, so a bug in an engine cannot hide
+behind the same bug here. It reports the first broken rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+from .model import conditions as K
+from .model import constraints as C
+from .model.compiled import CompiledModel
+from .model.problem import Problem
+from .model.quantity import Quantity
+from .plan import Plan, parse_label
+
+V = tuple[int, int]
+
+
+@dataclass
+class Verdict:
+    valid: bool
+    kind: str = ""
+    state: int | None = None
+    message: str = ""
+
+    def __str__(self) -> str:
+        if self.valid:
+            return "VALID"
+        where = f" at state {self.state}" if self.state is not None else ""
+        return f"INVALID ({self.kind}{where}): {self.message}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"valid": self.valid, "kind": self.kind or None, "state": self.state, "message": self.message}
+
+
+class _Broken(Exception):
+    def __init__(self, kind: str, state: int | None, message: str) -> None:
+        super().__init__(message)
+        self.verdict = Verdict(False, kind, state, message)
+
+
+# --- reading a plan --------------------------------------------------------------------------
+def states_from_dict(model: CompiledModel, data: dict[str, Any]) -> list[tuple[V, ...]]:
+    """Turn the plan file's labelled states into (magnitude, direction) tuples."""
+    out = []
+    for i, labelled in enumerate(data["states"]):
+        if not isinstance(labelled, dict):
+            raise _Broken("format", i, "a state must map quantity names to MAG/DIR labels")
+        missing = [q.name for q in model.quantities if q.name not in labelled]
+        extra = [n for n in labelled if n not in model.index]
+        if missing or extra:
+            raise _Broken("format", i, f"quantities do not match the model (missing: {missing}, unknown: {extra})")
+        state = []
+        for q in model.quantities:
+            try:
+                mag, direction = parse_label(labelled[q.name])
+                state.append((_magnitude(q, mag), K.DIRECTIONS[direction]))
+            except ValueError as exc:
+                raise _Broken("format", i, f"{q.name}: {exc}") from exc
+        out.append(tuple(state))
+    return out
+
+
+def _magnitude(q: Quantity, text: str) -> int:
+    if ".." in text:
+        a, b = text.split("..", 1)
+        if not (q.has_landmark(a) and q.has_landmark(b)) or q.landmark_index(b) != q.landmark_index(a) + 1:
+            raise ValueError(f"{text!r} is not an interval between adjacent landmarks of {q.name}")
+        return 2 * q.landmark_index(a) + 1
+    if not q.has_landmark(text):
+        raise ValueError(f"{q.name} has no landmark {text!r}")
+    return 2 * q.landmark_index(text)
+
+
+# --- the checks ------------------------------------------------------------------------------
+def _cond(c: K.Condition, cur: tuple[V, ...], prev: tuple[V, ...] | None) -> bool:
+    """Evaluate a compiled condition from its structure (not through the engines' evaluator)."""
+    match c:
+        case K.Const(value=value):
+            return value
+        case K.MagIn(step=step, qty=qty, lo=lo, hi=hi):
+            q = (cur if step == 0 else prev)[qty][0]  # type: ignore[index]
+            return lo <= q <= hi
+        case K.DirIn(step=step, qty=qty, dirs=dirs):
+            return (cur if step == 0 else prev)[qty][1] in dirs  # type: ignore[index]
+        case K.Not(item=item):
+            return not _cond(item, cur, prev)
+        case K.And(items=items):
+            return all(_cond(i, cur, prev) for i in items)
+        case K.Or(items=items):
+            return any(_cond(i, cur, prev) for i in items)
+    raise TypeError(f"unknown condition node {c!r}")
+
+
+def _side(q: int, landmark: int) -> int:
+    """-1 below the landmark, 0 at it, +1 above."""
+    at = 2 * landmark
+    return 0 if q == at else (1 if q > at else -1)
+
+
+def _signs_can_add(a: int, b: int, c: int) -> bool:
+    """Can numbers with signs a and b sum to a number of sign c?"""
+    if a * b < 0:
+        return True
+    return c == (a or b)
+
+
+def _constraint_ok(con: C.Constraint, cur: tuple[V, ...], prev: tuple[V, ...] | None) -> bool:
+    def val(ref: C.Ref) -> V:
+        return (cur if ref[0] == 0 else prev)[ref[1]]  # type: ignore[index]
+
+    match con:
+        case C.Monotone(x=x, y=y, sign=s, corr=corr):
+            (qx, dx), (qy, dy) = val(x), val(y)
+            return dx * s == dy and all(_side(qx, a) * s == _side(qy, b) for a, b in corr)
+        case C.Minus(x=x, y=y, corr=corr):
+            (qx, dx), (qy, dy) = val(x), val(y)
+            return dx == -dy and all(_side(qx, a) == -_side(qy, b) for a, b in corr)
+        case C.Sum(x=x, y=y, z=z, corr=corr):
+            (qx, dx), (qy, dy), (qz, dz) = val(x), val(y), val(z)
+            return _signs_can_add(dx, dy, dz) and all(
+                _signs_can_add(_side(qx, a), _side(qy, b), _side(qz, c)) for a, b, c in corr)
+        case C.Mult(x=x, y=y, z=z, zeros=(zx, zy, zz), corr=corr):
+            (qx, dx), (qy, dy), (qz, dz) = val(x), val(y), val(z)
+            sx, sy, sz = _side(qx, zx), _side(qy, zy), _side(qz, zz)
+            if sz != sx * sy or not _signs_can_add(dx * sy, sx * dy, dz):
+                return False
+            for a, b, c in corr:
+                ra, rb, rc = _side(qx, a), _side(qy, b), _side(qz, c)
+                if ra == rb == 0 and rc != 0:
+                    return False
+                if min(sx, sy) >= 0 and a >= zx and b >= zy and not _signs_can_add(ra, rb, rc):
+                    return False
+            return True
+        case C.Deriv(x=x, y=y, zero=zero):
+            return val(x)[1] == _side(val(y)[0], zero)
+        case C.Constant(x=x, landmark=lm):
+            q, d = val(x)
+            return d == 0 and (lm is None or q == 2 * lm)
+        case C.Function():
+            return _function_ok(con, val(con.x), val(con.y))
+        case C.Require(condition=cond):
+            return _cond(cond, cur, prev)
+    raise TypeError(f"unknown constraint {con!r}")
+
+
+def _function_ok(con: C.Function, xv: V, yv: V) -> bool:
+    (qx, dx), (qy, dy) = xv, yv
+    pts = con.points
+    slopes = [(b[1] > a[1]) - (b[1] < a[1]) for a, b in zip(pts, pts[1:], strict=False)]
+    xs = [2 * p[0] for p in pts]
+    if qx < xs[0] or qx > xs[-1]:
+        return True
+    if qx in xs:
+        i = xs.index(qx)
+        if qy != 2 * pts[i][1]:
+            return False
+        turning = 0 < i < len(pts) - 1 and slopes[i - 1] * slopes[i] < 0
+        if turning or dx == 0:
+            return dy == 0
+        seg = i if dx > 0 else i - 1
+        seg = max(0, min(seg, len(slopes) - 1))
+        return dy == slopes[seg] * dx
+    seg = next(i for i in range(len(slopes)) if xs[i] < qx < xs[i + 1])
+    ya, yb = 2 * pts[seg][1], 2 * pts[seg + 1][1]
+    if slopes[seg] == 0:
+        return qy == ya and dy == 0
+    return min(ya, yb) < qy < max(ya, yb) and dy == slopes[seg] * dx
+
+
+def _step_ok(a: V, b: V, q: Quantity, semantics: str, from_point: bool) -> bool:
+    """Is a -> b a legal move of one quantity? (Written as rules, not as the engines' tables.)"""
+    (qa, da), (qb, db) = a, b
+    if q.discrete:
+        may_change = semantics == "bratko" or not from_point
+        return db == 0 and (qb == qa or (may_change and abs(qb - qa) == 2))
+    at_landmark, moved = qa % 2 == 0, qb - qa
+    if abs(moved) > 1:
+        return False
+    if semantics == "kuipers" and not from_point:
+        # interval -> time-point: a landmark value stays (std); an interval value may stay or reach an end
+        if at_landmark:
+            return da == 0 and moved == 0 and db == 0
+        if da == 0:
+            return moved == 0 and db == 0
+        return (moved == 0 and db in (da, 0)) or (moved == da and db in (da, 0))
+    if at_landmark:
+        if da == 0:
+            return db == moved  # stay std, or leave upwards increasing / downwards decreasing
+        return moved == da and db == da
+    if da == 0:
+        return moved == 0
+    if semantics == "kuipers":  # time-point -> interval: an interval value keeps moving
+        return moved == 0 and db == da
+    return moved in (0, da) and db in (da, 0)
+
+
+def _witness_ok(plan_model: CompiledModel, states: list[tuple[V, ...]], witnesses: list[tuple[int, ...]],
+                active: list[list[C.Constraint]]) -> None:
+    res = [Fraction(q.resolution * f).limit_denominator(10**9)
+           for q, f in zip(plan_model.quantities, plan_model.si_factors, strict=True)]
+    for i, (state, w) in enumerate(zip(states, witnesses, strict=True)):
+        for q in plan_model.quantities:
+            lo, hi = q.bounds(state[q.index][0])
+            if not lo <= w[q.index] <= hi:
+                raise _Broken("witness", i, f"{q.name} = {w[q.index]} is outside its magnitude "
+                                            f"{q.label(state[q.index][0])} ([{lo}, {hi}] units)")
+        for con in active[i]:
+            if isinstance(con, C.Sum):
+                x, y, z = (w[r[1]] * res[r[1]] for r in (con.x, con.y, con.z))
+                if abs(z - x - y) > res[con.x[1]] + res[con.y[1]]:
+                    raise _Broken("witness", i, f"{con.text} does not hold for the witness values")
+            elif isinstance(con, C.Minus):
+                x, y = (w[r[1]] * res[r[1]] for r in (con.x, con.y))
+                if abs(x + y) > res[con.x[1]]:
+                    raise _Broken("witness", i, f"{con.text} does not hold for the witness values")
+            elif isinstance(con, C.Mult):
+                wx, wy, wz = (w[r[1]] for r in (con.x, con.y, con.z))
+                rx, ry, rz = (res[r[1]] for r in (con.x, con.y, con.z))
+                if abs(wz * rz - wx * rx * wy * ry) > rx * ry * (abs(wx) + abs(wy)) + rz:
+                    raise _Broken("witness", i, f"{con.text} does not hold for the witness values")
+    for i in range(1, len(states)):
+        for q in plan_model.quantities:
+            a, b = witnesses[i - 1][q.index], witnesses[i][q.index]
+            dirs = {states[i - 1][q.index][1], states[i][q.index][1]}
+            wrong = (dirs == {0} and a != b) or (1 in dirs and -1 not in dirs and b < a) or \
+                    (-1 in dirs and 1 not in dirs and b > a)
+            if wrong:
+                raise _Broken("witness", i, f"{q.name} goes from {a} to {b}, against its directions")
+        for con in active[i]:
+            if not any(_same_pair(con, other) for other in active[i - 1]):
+                continue
+            if isinstance(con, C.Constant) and witnesses[i - 1][con.x[1]] != witnesses[i][con.x[1]]:
+                raise _Broken("witness", i, f"{con.text} enforced in both states but the witness changed")
+            if isinstance(con, C.Monotone):
+                dx = witnesses[i][con.x[1]] - witnesses[i - 1][con.x[1]]
+                dy = witnesses[i][con.y[1]] - witnesses[i - 1][con.y[1]]
+                if dx * dy * con.sign < 0:
+                    raise _Broken("witness", i, f"{con.text}: the witnesses change in the wrong order")
+
+
+def _same_pair(a: C.Constraint, b: C.Constraint) -> bool:
+    if isinstance(a, C.Monotone) and isinstance(b, C.Monotone):
+        return (a.x[1], a.y[1], a.sign) == (b.x[1], b.y[1], b.sign)
+    return isinstance(a, C.Constant) and isinstance(b, C.Constant) and a.x[1] == b.x[1]
+
+
+def _check(problem: Problem, states: list[tuple[V, ...]], witnesses: list[tuple[int, ...]] | None) -> None:
+    model = problem.model
+    active_all: list[list[C.Constraint]] = []
+    sometime_seen = [False] * len(problem.sometime)
+    for i, state in enumerate(states):
+        prev = states[i - 1] if i > 0 else None
+        for q in model.quantities:
+            mag, d = state[q.index]
+            if not (0 <= mag <= q.top) or not q.reachable(mag) or (q.discrete and d != 0):
+                raise _Broken("magnitude", i, f"{q.name} cannot be {q.label(mag) if 0 <= mag <= q.top else mag}"
+                                              f"/{K.DIR_NAMES[d]}")
+        active: list[C.Constraint] = []
+        for rule in model.rules:
+            if _cond(rule.when, state, None):
+                for con in rule.constraints:
+                    if not _constraint_ok(con, state, None):
+                        raise _Broken("constraint", i, f"rule {rule.name!r}: {con.text} does not hold")
+                    active.append(con)
+        if prev is not None:
+            if problem.semantics == "bratko" and state == prev:
+                raise _Broken("transition", i, "the state repeats its predecessor (no stutter)")
+            for q in model.quantities:
+                if not _step_ok(prev[q.index], state[q.index], q, problem.semantics, (i - 1) % 2 == 0):
+                    raise _Broken("transition", i, f"{q.name} cannot move from "
+                                  f"{q.label(prev[q.index][0])}/{K.DIR_NAMES[prev[q.index][1]]} to "
+                                  f"{q.label(state[q.index][0])}/{K.DIR_NAMES[state[q.index][1]]}")
+            for rule in model.transition_rules:
+                if _cond(rule.when, state, prev):
+                    for con in rule.constraints:
+                        if not _constraint_ok(con, state, prev):
+                            raise _Broken("constraint", i, f"transition rule {rule.name!r}: {con.text} does not hold")
+                        if all(step == 0 for step, _ in con.refs):
+                            active.append(con)
+        for region in model.forbidden:
+            if _cond(region.when, state, None):
+                raise _Broken("forbidden", i, f"the state is in forbidden region {region.name!r}")
+        for cond in problem.never:
+            if _cond(cond, state, None):
+                raise _Broken("path", i, f"never({cond.text}) is broken")
+        for cond in problem.always:
+            if not _cond(cond, state, None):
+                raise _Broken("path", i, f"always({cond.text}) is broken")
+        for k, cond in enumerate(problem.sometime):
+            sometime_seen[k] |= _cond(cond, state, None)
+        goal_here = all(vs.contains(*state[q]) for q, vs in problem.goal.items()) and all(sometime_seen) and (
+            problem.semantics == "bratko" or i % 2 == 0)
+        if goal_here and i < len(states) - 1:
+            raise _Broken("goal", i, "the goal already holds here: a plan ends at the first goal state")
+        active_all.append(active)
+    for q, vs in problem.initial.items():
+        if not vs.contains(*states[0][q]):
+            raise _Broken("initial", 0, f"{model.quantities[q].name} does not match the initial state")
+    last = len(states) - 1
+    if not all(vs.contains(*states[last][q]) for q, vs in problem.goal.items()):
+        raise _Broken("goal", last, "the last state does not satisfy the goal")
+    if not all(sometime_seen):
+        raise _Broken("path", last, "a sometime condition never held")
+    if problem.semantics == "kuipers" and last % 2 == 1:
+        raise _Broken("goal", last, "under kuipers a plan ends on a time-point (an even state index)")
+    if witnesses is not None:
+        _witness_ok(model, states, witnesses, active_all)
+
+
+def validate_states(problem: Problem, states: list[tuple[V, ...]],
+                    witnesses: list[tuple[int, ...]] | None = None) -> Verdict:
+    try:
+        _check(problem, states, witnesses)
+    except _Broken as broken:
+        return broken.verdict
+    return Verdict(True)
+
+
+def validate_plan(problem: Problem, plan: Plan | dict[str, Any]) -> Verdict:
+    """VALID, or INVALID with the first broken rule. Accepts a Plan or a plan file's JSON."""
+    if isinstance(plan, Plan):
+        return validate_states(problem, plan.states, plan.witnesses)
+    try:
+        states = states_from_dict(problem.model, plan)
+        witnesses = None
+        if plan.get("witnesses") is not None:
+            witnesses = [tuple(int(w[q.name]) for q in problem.model.quantities) for w in plan["witnesses"]]
+            if len(witnesses) != len(states):
+                raise _Broken("format", None, "there must be one witness row per state")
+    except _Broken as broken:
+        return broken.verdict
+    except (KeyError, TypeError, ValueError) as exc:
+        return Verdict(False, "format", None, f"bad witness values: {exc}")
+    return validate_states(problem, states, witnesses)
