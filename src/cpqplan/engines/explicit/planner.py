@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from ...errors import ProblemError
 from ...model.problem import Problem
 from ...plan import Plan
 from ...semantics.intervals import Box, Propagator
@@ -59,14 +60,25 @@ class PlanningTask:
 
     def initial_nodes(self) -> list[Node]:
         nodes = []
-        for state in self.space.initial_states():
+        states = self.space.initial_states()
+        if not states:
+            raise ProblemError(self.space.explain_initial(), source=self.problem.model.source,
+                               field=self._field("initial"))
+        for state in states:
             box = None
             if self.propagator is not None:
                 box = self.propagator.initial(state, self.space.active(state))
                 if box is None:
                     continue
             nodes.append(Node(state, box, 0, self._mask(state, 0)))
+        if not nodes:
+            raise ProblemError("no numeric witness values fit the initial state (its landmark values and the "
+                               "sum/minus/mult constraints conflict)", source=self.problem.model.source,
+                               field=self._field("initial"))
         return nodes
+
+    def _field(self, part: str) -> str:
+        return f"scenarios.{self.problem.scenario}.{part}" if self.problem.scenario else part
 
     def is_goal(self, node: Node) -> bool:
         return (node.parity == 0 and node.sometime == self.full and self.problem.goal_holds(node.state))

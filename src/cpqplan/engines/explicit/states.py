@@ -56,13 +56,25 @@ class StateSpace:
     # --- public -----------------------------------------------------------------------------
     def initial_states(self) -> list[State]:
         """Every consistent completion of the (possibly partial) initial state."""
+        return self.solve(self._initial_domains(), None, self.state_items)
+
+    def _initial_domains(self) -> list[list[Value]]:
         domains = []
         for q in self.quantities:
             allowed = self.problem.initial.get(q.index)
             dirs = (0,) if q.discrete else (-1, 0, 1)
             domains.append([(m, d) for m in q.magnitudes for d in dirs
                             if allowed is None or allowed.contains(m, d)])
-        return self.solve(domains, None, self.state_items)
+        return domains
+
+    def explain_initial(self) -> str:
+        """Why the initial state has no consistent completion: the first rule it breaks on its own."""
+        domains = self._initial_domains()
+        for item in self.state_items:
+            if not self.solve(domains, None, [item]):
+                what = f"rule {item.name!r}: {item.con.text}" if item.con is not None else item.name
+                return f"the initial state is inconsistent: it breaks {what}"
+        return "the initial state is inconsistent: no completion satisfies all rules together"
 
     def successors(self, state: State, depth: int, fixed: dict[int, Value] | None = None) -> list[State]:
         """All consistent successors of the state at ``depth`` (fixed: control values held)."""

@@ -1,0 +1,198 @@
+"""Loading models: schema and semantic checks with file/field/reason, units, extends, round trip."""
+
+from __future__ import annotations
+
+import pytest
+
+import cpqplan
+from cpqplan import rules
+from cpqplan.errors import ModelError, ProblemError
+
+TANK = """
+name: tank
+parameters:
+  height: 2 m
+quantities:
+  level:
+    landmarks: [zero: 0, top: height, inf]
+    unit: cm
+  inflow:
+    landmarks: [zero: 0, inf]
+    unit: cm/s
+rules:
+  - name: fill
+    constraints:
+      - deriv(level, inflow)
+scenarios:
+  up:
+    initial: {level: zero/inc}
+    goal: {level: top}
+"""
+
+
+def test_landmark_expressions_convert_units(write_model):
+    model = cpqplan.load_model(write_model(TANK))
+    assert model.quantity("level").values == (0.0, 200.0, None)
+    assert model.quantity("level").grid(1) == 200
+    tall = cpqplan.load_model(write_model(TANK), {"height": "350cm"})
+    assert tall.quantity("level").values[1] == 350.0
+
+
+def test_malformed_yaml_names_file_and_line(write_model):
+    path = write_model("name: x\nquantities: [a, b\n")
+    with pytest.raises(ModelError) as err:
+        cpqplan.load_model(path)
+    assert str(path) in err.value.message() and "line" in err.value.message()
+    assert err.value.exit_code == 3
+
+
+def test_schema_errors_are_all_listed_with_field_paths(write_model):
+    path = write_model("""
+        name: bad
+        quantities:
+          x: {landmarks: [a], unit: cm}
+          y: {landmarks: [a, b], colour: red}
+        """)
+    with pytest.raises(ModelError) as err:
+        cpqplan.load_model(path)
+    text = err.value.message()
+    assert "quantities.x.landmarks" in text and "at least 2" in text
+    assert "quantities.y.colour" in text and "Extra inputs" in text
+
+
+def test_unknown_quantity_in_rule(write_model):
+    path = write_model(TANK.replace("deriv(level, inflow)", "M+(level, outflow)"))
+    with pytest.raises(ModelError, match=r"rules\[0\]\(fill\)\.constraints\[0\] M\+\(level, outflow\): unknown quantity 'outflow'"):
+        cpqplan.load_model(path)
+
+
+def test_unknown_landmark_in_precondition(write_model):
+    path = write_model(TANK.replace("- name: fill", "- name: fill\n    when: level in [zero, rim]"))
+    with pytest.raises(ModelError, match=r"rules\[0\]\(fill\)\.when: .*no landmark 'rim'"):
+        cpqplan.load_model(path)
+
+
+def test_unordered_landmarks(write_model):
+    path = write_model(TANK.replace("[zero: 0, top: height, inf]", "[zero: 0, top: -height, inf]"))
+    with pytest.raises(ModelError, match=r"quantities.level.landmarks: values are not increasing: zero = 0 but top = -200"):
+        cpqplan.load_model(path)
+
+
+def test_too_coarse_resolution_is_rejected(write_model):
+    path = write_model(TANK.replace("unit: cm\n  inflow", "unit: cm\n    resolution: 2 m\n  inflow"))
+    with pytest.raises(ModelError, match="too coarse.*between zero and top"):
+        cpqplan.load_model(path)
+
+
+def test_deriv_needs_zero_landmark(write_model):
+    path = write_model(TANK.replace("[zero: 0, inf]\n    unit: cm/s", "[low: 1, inf]\n    unit: cm/s"))
+    with pytest.raises(ModelError, match="needs a zero landmark on 'inflow'"):
+        cpqplan.load_model(path)
+
+
+def test_bad_constraint_arity_and_kind(write_model):
+    path = write_model(TANK.replace("deriv(level, inflow)", "sum(level, inflow)"))
+    with pytest.raises(ModelError, match="sum takes 3 arguments, got 2"):
+        cpqplan.load_model(path)
+    path = write_model(TANK.replace("deriv(level, inflow)", "wobble(level, inflow)"))
+    with pytest.raises(ModelError, match="unknown constraint kind 'wobble'"):
+        cpqplan.load_model(path)
+
+
+def test_correspondence_width_and_names(write_model):
+    path = write_model(TANK.replace("- deriv(level, inflow)", "- M+(level, inflow): [[zero, zero, zero]]"))
+    with pytest.raises(ModelError, match="has 2 landmarks"):
+        cpqplan.load_model(path)
+    path = write_model(TANK.replace("- deriv(level, inflow)", "- M+(level, inflow): [[top, nowhere]]"))
+    with pytest.raises(ModelError, match="quantity 'inflow' has no landmark 'nowhere'"):
+        cpqplan.load_model(path)
+
+
+def test_units_must_match_in_sum(write_model):
+    path = write_model(TANK.replace("- deriv(level, inflow)", "- sum(level, inflow, level)"))
+    with pytest.raises(ModelError, match="must share a dimension"):
+        cpqplan.load_model(path)
+
+
+def test_unknown_parameter_override(write_model):
+    with pytest.raises(ModelError, match=r"set.width: unknown parameter \(parameters: height\)"):
+        cpqplan.load_model(write_model(TANK), {"width": "3 m"})
+    with pytest.raises(ModelError, match=r"set.height: 3.0 kg cannot be converted to m"):
+        cpqplan.load_model(write_model(TANK), {"height": "3 kg"})
+
+
+def test_unsafe_expression_is_refused(write_model):
+    path = write_model(TANK.replace("top: height", "top: __import__('os').getcwd()"))
+    with pytest.raises(ModelError, match=r"landmarks\[1\]\(top\)"):
+        cpqplan.load_model(path)
+
+
+def test_extends_adds_and_overrides(write_model):
+    write_model(TANK, "base.yaml")
+    path = write_model("""
+        extends: base.yaml
+        name: tall_tank
+        parameters:
+          height: 5 m
+        rules:
+          - name: drain
+            constraints: [constant(inflow)]
+        """, "child.yaml")
+    model = cpqplan.load_model(path)
+    assert model.name == "tall_tank"
+    assert model.quantity("level").values[1] == 500.0
+    assert [r.name for r in model.rules] == ["fill", "drain"]
+
+
+def test_extends_cycle_is_an_error(write_model):
+    write_model("extends: b.yaml\nname: a\n", "a.yaml")
+    path = write_model("extends: a.yaml\nname: b\n", "b.yaml")
+    with pytest.raises(ModelError, match="cycle"):
+        cpqplan.load_model(path)
+
+
+def test_python_api_round_trips_through_yaml(tmp_path):
+    model = cpqplan.Model(
+        name="api",
+        parameters={"h": "1 m"},
+        quantities=[cpqplan.Quantity(name="x", landmarks=["zero", {"top": "h"}, "inf"], unit="cm"),
+                    cpqplan.Quantity(name="v", landmarks=["minf", {"zero": 0}, "inf"], unit="cm/s")],
+        rules=[rules.rule("move", rules.deriv("x", "v"), when="x in [zero, top)"),
+               rules.rule("rim", rules.constant("v", "zero"), when="x = top")],
+        scenarios={"go": cpqplan.Scenario(initial={"x": "zero/inc"}, goal={"x": "top"})},
+    )
+    text = cpqplan.dump_yaml(model)
+    path = tmp_path / "api.yaml"
+    path.write_text(text)
+    again = cpqplan.load_spec(path)
+    assert again == model
+    result = cpqplan.plan(cpqplan.load_problem(path, "go"))
+    assert result.status is cpqplan.Status.SOLVED_OPTIMALLY and result.plan.length == 2
+
+
+def test_inconsistent_initial_state_names_the_constraint(write_model):
+    path = write_model(TANK.replace("initial: {level: zero/inc}", "initial: {level: zero/inc, inflow: zero/std}"))
+    problem = cpqplan.load_problem(path, "up")
+    with pytest.raises(ProblemError, match=r"rule 'fill': deriv\(level, inflow\)"):
+        cpqplan.plan(problem)
+
+
+def test_goal_with_missing_landmark(write_model):
+    path = write_model(TANK.replace("goal: {level: top}", "goal: {level: brim}"))
+    with pytest.raises(ProblemError, match=r"scenarios.up.goal.level: quantity 'level' has no landmark 'brim'"):
+        cpqplan.load_problem(path, "up")
+
+
+def test_goal_on_unknown_quantity_and_bad_direction(write_model):
+    path = write_model(TANK.replace("goal: {level: top}", "goal: {depth: top}"))
+    with pytest.raises(ProblemError, match="unknown quantity 'depth'"):
+        cpqplan.load_problem(path, "up")
+    path = write_model(TANK.replace("goal: {level: top}", "goal: {level: top/up}"))
+    with pytest.raises(ProblemError, match="unknown direction 'up'"):
+        cpqplan.load_problem(path, "up")
+
+
+def test_goal_on_infinite_landmark(write_model):
+    path = write_model(TANK.replace("goal: {level: top}", "goal: {level: inf}"))
+    with pytest.raises(ProblemError, match="no reachable magnitude"):
+        cpqplan.load_problem(path, "up")
