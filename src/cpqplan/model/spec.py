@@ -164,7 +164,10 @@ class Constraint(_Record):
 def _parse_head(text: str) -> dict[str, Any]:
     match = _HEAD.match(text)
     if not match:
-        raise ValueError(f"cannot read constraint {text!r}; write it as KIND(arg, ...), e.g. M+(x, y)")
+        hint = ""
+        if text.count("(") != text.count(")"):
+            hint = " (in a YAML flow list [...] commas split items: quote the constraint or use a block list)"
+        raise ValueError(f"cannot read constraint {text!r}; write it as KIND(arg, ...), e.g. M+(x, y){hint}")
     kind = _ALIASES.get(match.group(1).lower(), match.group(1))
     if kind not in CONSTRAINT_KINDS:
         raise ValueError(f"unknown constraint kind {match.group(1)!r}; known: {', '.join(CONSTRAINT_KINDS)}")
