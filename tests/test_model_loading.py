@@ -62,7 +62,8 @@ def test_schema_errors_are_all_listed_with_field_paths(write_model):
 
 def test_unknown_quantity_in_rule(write_model):
     path = write_model(TANK.replace("deriv(level, inflow)", "M+(level, outflow)"))
-    with pytest.raises(ModelError, match=r"rules\[0\]\(fill\)\.constraints\[0\] M\+\(level, outflow\): unknown quantity 'outflow'"):
+    expected = r"rules\[0\]\(fill\)\.constraints\[0\] M\+\(level, outflow\): unknown quantity 'outflow'"
+    with pytest.raises(ModelError, match=expected):
         cpqplan.load_model(path)
 
 
@@ -74,13 +75,14 @@ def test_unknown_landmark_in_precondition(write_model):
 
 def test_unordered_landmarks(write_model):
     path = write_model(TANK.replace("[zero: 0, top: height, inf]", "[zero: 0, top: -height, inf]"))
-    with pytest.raises(ModelError, match=r"quantities.level.landmarks: values are not increasing: zero = 0 but top = -200"):
+    expected = r"quantities.level.landmarks: values are not increasing: zero = 0 but top = -200"
+    with pytest.raises(ModelError, match=expected):
         cpqplan.load_model(path)
 
 
 def test_too_coarse_resolution_is_rejected(write_model):
     path = write_model(TANK.replace("unit: cm\n  inflow", "unit: cm\n    resolution: 2 m\n  inflow"))
-    with pytest.raises(ModelError, match="too coarse.*between zero and top"):
+    with pytest.raises(ModelError, match=r"too coarse.*between zero and top"):
         cpqplan.load_model(path)
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
 import cpqplan
@@ -95,7 +97,7 @@ def test_plan_actions_are_runs_of_control_values(line):
     result = cpqplan.plan(cpqplan.load_problem(line, "near"))
     actions = result.plan.actions()
     assert actions[0].controls == {"v": "zero/std"} and actions[0].start == 0
-    assert all(a.end + 1 == b.start for a, b in zip(actions, actions[1:], strict=False))
+    assert all(a.end + 1 == b.start for a, b in itertools.pairwise(actions))
     assert actions[-1].end == result.plan.length
 
 

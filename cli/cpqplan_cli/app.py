@@ -11,12 +11,13 @@ import os
 import sys
 import tempfile
 import traceback
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from cpqplan.errors import CpqplanError, ProblemError
@@ -32,17 +33,17 @@ errors = Console(stderr=True)
 STATE = {"debug": False}
 
 
-class SemanticsChoice(str, Enum):
+class SemanticsChoice(StrEnum):
     bratko = "bratko"
     kuipers = "kuipers"
 
 
-class SearchChoice(str, Enum):
+class SearchChoice(StrEnum):
     astar = "astar"
     bfs = "bfs"
 
 
-class HeuristicChoice(str, Enum):
+class HeuristicChoice(StrEnum):
     max = "max"
     total = "total"
     zero = "zero"
@@ -79,10 +80,10 @@ def _overrides(items: list[str] | None) -> dict[str, str]:
 
 def _fail(exc: BaseException) -> None:
     if isinstance(exc, CpqplanError):
-        errors.print(f"[bold red]{exc.kind}:[/bold red] {exc.message()}", highlight=False, markup=True)
+        errors.print(f"[bold red]{exc.kind}:[/bold red] {escape(exc.message())}", highlight=False, soft_wrap=True)
         code = exc.exit_code
     else:
-        errors.print(f"[bold red]internal error:[/bold red] {type(exc).__name__}: {exc}", highlight=False)
+        errors.print(f"[bold red]internal error:[/bold red] {type(exc).__name__}: {escape(str(exc))}", highlight=False)
         code = Status.INTERNAL_ERROR.exit_code
     if STATE["debug"]:
         errors.print(traceback.format_exc(), highlight=False, markup=False)
@@ -125,7 +126,7 @@ def models_cmd(as_json: JsonOpt = False) -> None:
             spec = load_spec(path)
             rows.append({"name": name, "doc": " ".join(spec.doc.split()),
                          "scenarios": list(spec.scenarios), "default": spec.default_scenario})
-    except Exception as exc:  # noqa: BLE001 - every failure becomes a documented exit code
+    except Exception as exc:
         _fail(exc)
     if as_json:
         console.print_json(json.dumps(rows))
@@ -147,14 +148,17 @@ def plan_cmd(
     set_: SetOpt = None,
     semantics: SemOpt = None,
     quantitative: QuantOpt = None,
-    search: Annotated[SearchChoice, typer.Option(help="astar (best-first with a QMD heuristic) or bfs.")] = SearchChoice.astar,
-    heuristic: Annotated[HeuristicChoice, typer.Option(help="A* heuristic: max (MaxQMD, admissible), total "
-                                                       "(TotalQMD, not admissible), zero (uniform cost).")] = HeuristicChoice.max,
+    search: Annotated[SearchChoice, typer.Option(
+        help="astar (best-first with a QMD heuristic) or bfs.")] = SearchChoice.astar,
+    heuristic: Annotated[HeuristicChoice, typer.Option(
+        help="A* heuristic: max (MaxQMD, admissible), total (TotalQMD, not admissible), zero (uniform cost)."
+    )] = HeuristicChoice.max,
     horizon: Annotated[int | None, typer.Option(min=0, help="Largest plan length (transitions) to search.")] = None,
     timeout: Annotated[float | None, typer.Option(min=0, help="Seconds before giving up (status TIMEOUT).")] = None,
     max_expansions: Annotated[int | None, typer.Option(min=1, help="Expansion budget.")] = None,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Write the plan JSON here.")] = None,
-    validate: Annotated[bool, typer.Option("--validate", help="Check the plan with the independent validator.")] = False,
+    validate: Annotated[bool, typer.Option(
+        "--validate", help="Check the plan with the independent validator.")] = False,
     as_json: JsonOpt = False,
 ) -> None:
     """Find a shortest plan from the initial state to the goal."""
@@ -168,7 +172,7 @@ def plan_cmd(
         verdict = validate_plan(prob, result.plan) if (validate and result.plan is not None) else None
     except typer.BadParameter:
         raise
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         _fail(exc)
     data = result.plan.to_dict(result.status, result.stats) if result.plan else {
         "format": "cpqplan.result", "status": result.status.value, "reason": result.reason, "stats": result.stats}
@@ -181,7 +185,8 @@ def plan_cmd(
         if verdict is not None:
             console.print(f"validator: {verdict}")
     if verdict is not None and not verdict.valid:
-        errors.print(f"[bold red]internal error:[/bold red] the engine returned a plan the validator rejects: {verdict}")
+        errors.print("[bold red]internal error:[/bold red] the engine returned a plan the validator rejects: "
+                     + escape(str(verdict)))
         raise typer.Exit(Status.INTERNAL_ERROR.exit_code)
     if out is not None and result.plan is not None:
         _write_json(out, data)
@@ -209,7 +214,7 @@ def simulate_cmd(
         sim = simulate(prob, depth, hold_controls=hold_controls)
     except typer.BadParameter:
         raise
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         _fail(exc)
     if as_json:
         console.print_json(json.dumps({
@@ -243,7 +248,7 @@ def validate_cmd(
         verdict = validate_plan(prob, data)
     except typer.BadParameter:
         raise
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         _fail(exc)
     if as_json:
         console.print_json(json.dumps(verdict.to_dict()))

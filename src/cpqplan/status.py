@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 
-class Status(str, Enum):
+class Status(StrEnum):
     SOLVED_OPTIMALLY = "SOLVED_OPTIMALLY"
     SOLVED_SATISFICING = "SOLVED_SATISFICING"
     UNSOLVABLE_PROVEN = "UNSOLVABLE_PROVEN"

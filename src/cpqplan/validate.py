@@ -8,6 +8,7 @@ behind the same bug here. It reports the first broken rule.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -153,7 +154,7 @@ def _constraint_ok(con: C.Constraint, cur: tuple[V, ...], prev: tuple[V, ...] | 
 def _function_ok(con: C.Function, xv: V, yv: V) -> bool:
     (qx, dx), (qy, dy) = xv, yv
     pts = con.points
-    slopes = [(b[1] > a[1]) - (b[1] < a[1]) for a, b in zip(pts, pts[1:], strict=False)]
+    slopes = [(b[1] > a[1]) - (b[1] < a[1]) for a, b in itertools.pairwise(pts)]
     xs = [2 * p[0] for p in pts]
     if qx < xs[0] or qx > xs[-1]:
         return True

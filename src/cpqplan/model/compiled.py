@@ -5,6 +5,7 @@ All problems found are reported together, each with its field path, in one ``Mod
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -192,7 +193,7 @@ def _compile_quantities(spec: ModelSpec, params: dict[str, pint.Quantity],
 def _check_order(q: Quantity, path: str, problems: _Problems) -> None:
     """Known landmark values strictly increase, and every open interval holds an integer witness."""
     known = [(k, v) for k, v in enumerate(q.values) if v is not None and not math.isinf(v)]
-    for (ka, va), (kb, vb) in zip(known, known[1:], strict=False):
+    for (ka, va), (kb, vb) in itertools.pairwise(known):
         if not va < vb:
             problems.add(f"{path}.landmarks", f"values are not increasing: {q.landmarks[ka]} = {va:g} "
                                               f"but {q.landmarks[kb]} = {vb:g}")
@@ -267,7 +268,7 @@ def _compile_constraint(con: Any, quantities: tuple[Quantity, ...], index: Mappi
     if con.kind == "function":
         points = tuple((landmark(qs[0], a), landmark(qs[1], b)) for a, b in con.points)
         xs = [p[0] for p in points]
-        if any(b <= a for a, b in zip(xs, xs[1:], strict=False)):
+        if any(b <= a for a, b in itertools.pairwise(xs)):
             raise ValueError("the points' x landmarks must be strictly increasing")
         return C.Function(text, refs[0], refs[1], points)
     raise ValueError(f"unsupported constraint kind {con.kind!r}")

@@ -167,10 +167,12 @@ def load_problem(model_path: str | Path, scenario: str | None = None, *, problem
     """
     source = source or str(model_path)
     spec = load_spec(model_path, source=source)
-    if problem_file is not None:
-        chosen = _scenario_from_file(Path(problem_file))
-    else:
-        chosen = select_scenario(spec, scenario, source)
+    try:
+        chosen = (_scenario_from_file(Path(problem_file)) if problem_file is not None
+                  else select_scenario(spec, scenario, source))
+    except ProblemError:
+        compile_model(spec, overrides, source=source)  # a broken model is reported first
+        raise
     merged = {**chosen.set, **(overrides or {})}
     model = compile_model(spec, merged, source=source)
     return build_problem(model, chosen, semantics=semantics, quantitative=quantitative, horizon=horizon)

@@ -1,0 +1,159 @@
+"""The command line: outputs, JSON, exit codes for every status and error class, no partial files."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from cpqplan_cli.app import app
+
+ROOT = Path(__file__).resolve().parents[1]
+runner = CliRunner()
+
+
+def run(*args: str):
+    return runner.invoke(app, list(args), catch_exceptions=False)
+
+
+def test_plan_prints_a_table_and_exits_0():
+    result = run("plan", "bathtub")
+    assert result.exit_code == 0
+    assert "SOLVED_OPTIMALLY" in result.output and "Plan: 2 transitions" in result.output
+    assert "top/std" in result.output
+
+
+def test_plan_json_and_out_file(tmp_path):
+    out = tmp_path / "plan.json"
+    result = run("plan", "bathtub", "--json", "--validate", "--out", str(out))
+    assert result.exit_code == 0
+    data = json.loads(result.output)
+    assert data["format"] == "cpqplan.plan" and data["version"] == 1 and data["length"] == 2
+    assert data["validation"]["valid"] is True
+    assert json.loads(out.read_text())["states"][-1]["level"] == "top/std"
+    check = run("validate", "bathtub", str(out))
+    assert check.exit_code == 0 and "VALID" in check.output
+
+
+def test_validate_reports_invalid_plan_with_exit_6(tmp_path):
+    data = json.loads(run("plan", "bathtub", "--json").output)
+    data["states"][1]["level"] = "zero..top/std"
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    result = run("validate", "bathtub", str(path))
+    assert result.exit_code == 6
+    assert "INVALID (constraint at state 1)" in result.output
+
+
+def test_models_lists_shipped_models():
+    result = run("models", "--json")
+    assert result.exit_code == 0
+    names = {m["name"] for m in json.loads(result.output)}
+    assert "bathtub" in names
+
+
+def test_simulate_counts_behaviours():
+    result = run("simulate", "bathtub", "--depth", "10", "--json")
+    data = json.loads(result.output)
+    assert data["count"] == 3 and data["ends"] == {"quiescent": 3}
+    tree = run("simulate", "bathtub")
+    assert "3 behaviour(s)" in tree.output and "behaviour 3: quiescent" in tree.output
+
+
+def test_status_exit_codes(write_model):
+    blocked = write_model("""
+        name: wall
+        quantities:
+          x: {landmarks: [a: 0, b: 10, c: 20], unit: m}
+          v: {landmarks: [minf, zero: 0, inf], unit: m/s, control: true}
+        rules:
+          - name: move
+            constraints: ["deriv(x, v)"]
+        forbidden:
+          - {name: wall, when: "x = b"}
+        scenarios:
+          cross:
+            initial: {x: a/std, v: zero/std}
+            goal: {x: c}
+        """)
+    assert run("plan", str(blocked)).exit_code == 11  # UNSOLVABLE_PROVEN
+    assert run("plan", str(blocked), "--horizon", "1").exit_code == 12  # UNSOLVABLE_INCOMPLETELY
+    assert run("plan", str(blocked), "--timeout", "0").exit_code == 13  # TIMEOUT
+    assert run("plan", "bathtub", "--heuristic", "total").exit_code == 10  # SOLVED_SATISFICING
+
+
+@pytest.mark.parametrize("args,code,text", [
+    (["plan", "bathtub", "--bogus"], 2, "No such option"),
+    (["plan", "bathtub", "--set", "tub_height"], 2, "is not NAME=VALUE"),
+    (["plan", "bathtub", "--heuristic", "fancy"], 2, "Invalid value"),
+    (["plan", "bathtub", "--set", "tub_height=3kg"], 3, "set.tub_height: 3.0 kg cannot be converted to cm"),
+    (["plan", "bathtub", "--set", "depth=3cm"], 3, "set.depth: unknown parameter"),
+    (["plan", "nosuch"], 4, "no shipped model 'nosuch'"),
+    (["plan", "bathtub", "-s", "drain"], 4, "no scenario named 'drain'"),
+    (["validate", "bathtub", "missing.json"], 5, "cannot read the plan file"),
+])
+def test_bad_input_exit_codes(args, code, text):
+    result = run(*args)
+    assert result.exit_code == code
+    assert text in " ".join(result.output.split())
+    assert "Traceback" not in result.output
+
+
+def test_model_errors_exit_3_and_write_nothing(write_model, tmp_path):
+    bad = write_model("""
+        name: broken
+        quantities:
+          x: {landmarks: [lo: 5, hi: 1], unit: m}
+        scenarios:
+          s: {initial: {x: lo}, goal: {x: hi}}
+        """)
+    out = tmp_path / "never.json"
+    result = run("plan", str(bad), "--out", str(out))
+    assert result.exit_code == 3
+    assert "quantities.x.landmarks: values are not increasing" in " ".join(result.output.split())
+    assert not out.exists()
+    yaml_error = write_model("name: [oops\n", "bad_yaml.yaml")
+    result = run("plan", str(yaml_error))
+    assert result.exit_code == 3 and "malformed YAML" in result.output
+
+
+def test_inconsistent_initial_state_exits_4(write_model):
+    path = write_model("""
+        name: tank
+        quantities:
+          level: {landmarks: [zero: 0, top: 10], unit: cm}
+          inflow: {landmarks: [zero: 0, inf], unit: cm/s}
+        rules:
+          - name: fill
+            constraints: ["deriv(level, inflow)"]
+        scenarios:
+          s: {initial: {level: zero/inc, inflow: zero/std}, goal: {level: top}}
+        """)
+    result = run("plan", str(path))
+    assert result.exit_code == 4
+    assert "breaks rule 'fill': deriv(level, inflow)" in " ".join(result.output.split())
+
+
+def test_unreadable_plan_file(tmp_path):
+    path = tmp_path / "plan.json"
+    path.write_text("{not json")
+    assert run("validate", "bathtub", str(path)).exit_code == 5
+    path.write_text(json.dumps({"format": "something else"}))
+    result = run("validate", "bathtub", str(path))
+    assert result.exit_code == 5 and "not a cpqplan plan" in result.output
+
+
+def test_debug_shows_traceback_for_errors():
+    result = run("--debug", "plan", "bathtub", "--set", "tub_height=3kg")
+    assert result.exit_code == 3 and "Traceback" in result.output
+
+
+def test_console_script_runs_in_a_fresh_process():
+    exe = Path(sys.executable).parent / "cpqplan"
+    proc = subprocess.run([str(exe), "plan", "bathtub", "--json"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0
+    assert json.loads(proc.stdout)["status"] == "SOLVED_OPTIMALLY"
