@@ -1,0 +1,376 @@
+"""Compile a planning problem over a bounded horizon H into one CP-SAT model.
+
+Per step t and quantity x: a value index v[t][x] with its one-hot literals (each literal one
+(magnitude, direction) pair), and with the quantitative layer an integer witness w[t][x].
+Transitions, constraints and correspondences are allowed-tuple tables from ``encoding``; rule
+preconditions, goals and path conditions are reified literals. The goal latch is absorbing
+(``done[t]``: the goal held at some step <= t; from then on every state copies its predecessor), so the
+model at H contains every plan of length <= H and minimising sum(not done[t]) gives the shortest.
+docs/semantics.md states the semantics; docs/cpsat.md the encoding choices and their measurements.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from ortools.sat.python import cp_model
+
+from ...model import conditions as K
+from ...model import constraints as C
+from ...model.problem import Problem
+from ...semantics.witness import linear_form, pair_key, product_form
+from ..explicit.heuristics import qmd
+from .encoding import Encoding
+
+TransitionEncoding = Literal["table", "clauses"]
+DEFAULT_CAP = 10**6  # witness bound in grid units where no landmark value bounds a quantity
+
+
+@dataclass(frozen=True)
+class Objective:
+    """What to minimise after the plan length (lexicographically, in a second solve)."""
+
+    qmd: Literal["none", "max", "total"] = "none"
+    actions: bool = False
+    closest: bool = False  # the goal need not be reached: minimise the QMD at the horizon instead
+
+
+class Compilation:
+    """The CP-SAT model for one problem and horizon, with handles to read a plan back."""
+
+    def __init__(self, problem: Problem, horizon: int, *, encoding: Encoding | None = None,
+                 transitions: TransitionEncoding = "table", closest: bool = False) -> None:
+        self.problem = problem
+        self.model_q = problem.model
+        self.H = horizon
+        self.enc = encoding or Encoding(problem.model, problem.semantics)
+        self.m = cp_model.CpModel()
+        self.transition_encoding = transitions
+        self.closest = closest
+        self._lits: dict[tuple, cp_model.IntVar] = {}
+        self._true = self.m.new_constant(1)
+        nq = len(self.model_q.quantities)
+        self.v = [[self.m.new_int_var(0, len(self.enc.values[x]) - 1, f"v{t}_{x}") for x in range(nq)]
+                  for t in range(horizon + 1)]
+        self.b = [[[self.m.new_bool_var(f"b{t}_{x}_{k}") for k in range(len(self.enc.values[x]))]
+                   for x in range(nq)] for t in range(horizon + 1)]
+        for t in range(horizon + 1):
+            for x in range(nq):
+                self.m.add_exactly_one(self.b[t][x])
+                self.m.add(self.v[t][x] == sum(k * lit for k, lit in enumerate(self.b[t][x])))
+        self.done: list[cp_model.IntVar] = []
+        self.reached: list[cp_model.IntVar] = []
+        self.w: list[list[cp_model.IntVar]] | None = None
+        self._add_initial()
+        self._add_goal_latch()
+        self._add_transitions()
+        self._active_keys: list[dict[tuple, list]] = [dict() for _ in range(horizon + 1)]
+        for t in range(horizon + 1):
+            self._add_state_rules(t)
+        for t in range(1, horizon + 1):
+            self._add_transition_rules(t)
+        if problem.quantitative:
+            self._add_witnesses()
+
+    # --- literals ---------------------------------------------------------------------------
+    def value_lit(self, t: int, x: int, allowed) -> cp_model.IntVar:
+        """A literal true iff quantity x at step t takes one of the ``allowed`` (q, d) values."""
+        ks = tuple(k for k, val in enumerate(self.enc.values[x]) if allowed(val))
+        key = ("val", t, x, ks)
+        if key not in self._lits:
+            if len(ks) == len(self.enc.values[x]):
+                lit = self._true
+            elif len(ks) == 1:
+                lit = self.b[t][x][ks[0]]
+            else:
+                lit = self.m.new_bool_var(f"in{t}_{x}")
+                self.m.add(lit == sum(self.b[t][x][k] for k in ks))
+            self._lits[key] = lit
+        return self._lits[key]
+
+    def cond_lit(self, cond: K.Condition, t: int) -> cp_model.IntVar:
+        """A literal equivalent to ``cond`` with step 0 at t and step -1 at t - 1."""
+        match cond:
+            case K.Const(value=True):
+                return self._true
+            case K.Const(value=False):
+                return self._true.Not()
+            case K.MagIn(step=s, qty=x, lo=lo, hi=hi):
+                return self.value_lit(t + s, x, lambda val, lo=lo, hi=hi: lo <= val[0] <= hi)
+            case K.DirIn(step=s, qty=x, dirs=dirs):
+                return self.value_lit(t + s, x, lambda val, dirs=dirs: val[1] in dirs)
+            case K.Not(item=item):
+                return self.cond_lit(item, t).Not()
+            case K.And(items=items) | K.Or(items=items):
+                parts = [self.cond_lit(i, t) for i in items]
+                lit = self.m.new_bool_var("cond")
+                if isinstance(cond, K.And):
+                    self.m.add_bool_and(parts).only_enforce_if(lit)
+                    self.m.add_bool_or([p.Not() for p in parts]).only_enforce_if(lit.Not())
+                else:
+                    self.m.add_bool_or(parts).only_enforce_if(lit)
+                    self.m.add_bool_and([p.Not() for p in parts]).only_enforce_if(lit.Not())
+                return lit
+        raise TypeError(f"cannot compile condition {cond!r}")
+
+    def and_lit(self, parts: list) -> cp_model.IntVar:
+        lit = self.m.new_bool_var("and")
+        self.m.add_bool_and(parts).only_enforce_if(lit)
+        self.m.add_bool_or([p.Not() for p in parts]).only_enforce_if(lit.Not())
+        return lit
+
+    # --- structure --------------------------------------------------------------------------
+    def _add_initial(self) -> None:
+        for x, allowed in self.problem.initial.items():
+            self.m.add_bool_or([self.value_lit(0, x, lambda val, a=allowed: a.contains(*val))])
+
+    def _add_goal_latch(self) -> None:
+        p = self.problem
+        goal_parts = lambda t: [self.value_lit(t, x, lambda val, vs=vs: vs.contains(*val))  # noqa: E731
+                                for x, vs in p.goal.items()]
+        seen = [None] * len(p.sometime)
+        for t in range(self.H + 1):
+            for i, cond in enumerate(p.sometime):
+                now = self.cond_lit(cond, t)
+                if seen[i] is None:
+                    seen[i] = now
+                else:
+                    lit = self.m.new_bool_var(f"seen{t}_{i}")
+                    self.m.add_bool_or([seen[i], now]).only_enforce_if(lit)
+                    self.m.add_bool_and([seen[i].Not(), now.Not()]).only_enforce_if(lit.Not())
+                    seen[i] = lit
+            if p.semantics == "kuipers" and t % 2 == 1:
+                reached = self._true.Not()
+            else:
+                reached = self.and_lit(goal_parts(t) + [s for s in seen if s is not None])
+            self.reached.append(reached)
+            if t == 0:
+                self.done.append(reached)
+            else:
+                lit = self.m.new_bool_var(f"done{t}")
+                self.m.add_bool_or([self.done[-1], reached]).only_enforce_if(lit)
+                self.m.add_bool_and([self.done[-1].Not(), reached.Not()]).only_enforce_if(lit.Not())
+                self.done.append(lit)
+        if not self.closest:
+            self.m.add(self.done[self.H] == 1)
+
+    def _add_transitions(self) -> None:
+        nq = len(self.model_q.quantities)
+        for t in range(self.H):
+            moving = self.done[t].Not()
+            parity = t % 2 if self.problem.semantics == "kuipers" else 0
+            for x in range(nq):
+                pairs = self.enc.transition_pairs(x, parity)
+                if self.transition_encoding == "table":
+                    self.m.add_allowed_assignments([self.v[t][x], self.v[t + 1][x]], pairs).only_enforce_if(moving)
+                else:
+                    succ: dict[int, list[int]] = {}
+                    for i, j in pairs:
+                        succ.setdefault(i, []).append(j)
+                    for i in range(len(self.enc.values[x])):
+                        nxt = [self.b[t + 1][x][j] for j in succ.get(i, [])]
+                        if nxt:
+                            self.m.add_bool_or(nxt).only_enforce_if([self.b[t][x][i], moving])
+                        else:
+                            self.m.add_bool_or([self.b[t][x][i].Not(), self.done[t]])
+                self.m.add(self.v[t + 1][x] == self.v[t][x]).only_enforce_if(self.done[t])
+            if self.problem.semantics == "bratko":
+                changed = []
+                for x in range(nq):
+                    lit = self.m.new_bool_var(f"chg{t}_{x}")
+                    self.m.add(self.v[t + 1][x] != self.v[t][x]).only_enforce_if(lit)
+                    self.m.add(self.v[t + 1][x] == self.v[t][x]).only_enforce_if(lit.Not())
+                    changed.append(lit)
+                self.m.add_bool_or(changed).only_enforce_if(moving)
+
+    def _enforce(self, con: C.Constraint, t: int, enforce: list) -> None:
+        """Constraint ``con`` (refs relative to step t) holds wherever all of ``enforce`` hold."""
+        if isinstance(con, C.Require):
+            self.m.add_bool_or([self.cond_lit(con.condition, t)]).only_enforce_if(enforce)
+            return
+        step = con.refs[0][0]
+        qs = self.enc.quantities_of(con)
+        self.m.add_allowed_assignments([self.v[t + step][q] for q in qs],
+                                       self.enc.constraint_tuples(_at_step_zero(con))).only_enforce_if(enforce)
+        if step == 0:
+            key = pair_key(con)
+            if key is not None or isinstance(con, C.Sum | C.Minus | C.Mult):
+                self._active_keys[t].setdefault(key or ("F", con), []).append((con, enforce))
+
+    def _add_state_rules(self, t: int) -> None:
+        p = self.problem
+        for rule in self.model_q.rules:
+            active = self.cond_lit(rule.when, t)
+            for con in rule.constraints:
+                self._enforce(con, t, [active])
+        for region in self.model_q.forbidden:
+            self.m.add_bool_or([self.cond_lit(region.when, t).Not()])
+        for cond in p.never:
+            self.m.add_bool_or([self.cond_lit(cond, t).Not()])
+        for cond in p.always:
+            self.m.add_bool_or([self.cond_lit(cond, t)])
+
+    def _add_transition_rules(self, t: int) -> None:
+        for rule in self.model_q.transition_rules:
+            active = self.cond_lit(rule.when, t)
+            for con in rule.constraints:
+                self._enforce(con, t, [active, self.done[t - 1].Not()])
+
+    # --- the quantitative layer -------------------------------------------------------------
+    def _add_witnesses(self) -> None:
+        qs = self.model_q.quantities
+        self.w = []
+        for t in range(self.H + 1):
+            row = []
+            for q in qs:
+                lo, hi = _domain(q)
+                row.append(self.m.new_int_var(lo, hi, f"w{t}_{q.index}"))
+            self.w.append(row)
+        for t in range(self.H + 1):
+            for q in qs:
+                for mag in q.magnitudes:
+                    lo, hi = q.bounds(mag)
+                    lit = self.value_lit(t, q.index, lambda val, mag=mag: val[0] == mag)
+                    if lo == hi:
+                        self.m.add(self.w[t][q.index] == int(lo)).only_enforce_if(lit)
+                        continue
+                    if lo != float("-inf"):
+                        self.m.add(self.w[t][q.index] >= int(lo)).only_enforce_if(lit)
+                    if hi != float("inf"):
+                        self.m.add(self.w[t][q.index] <= int(hi)).only_enforce_if(lit)
+            for entries in self._active_keys[t].values():
+                for con, enforce in entries:
+                    self._numeric(con, t, enforce)
+        for t in range(self.H):
+            for q in qs:
+                x = q.index
+                dec0 = self.value_lit(t, x, lambda val: val[1] == -1)
+                dec1 = self.value_lit(t + 1, x, lambda val: val[1] == -1)
+                inc0 = self.value_lit(t, x, lambda val: val[1] == 1)
+                inc1 = self.value_lit(t + 1, x, lambda val: val[1] == 1)
+                self.m.add(self.w[t + 1][x] >= self.w[t][x]).only_enforce_if([dec0.Not(), dec1.Not()])
+                self.m.add(self.w[t + 1][x] <= self.w[t][x]).only_enforce_if([inc0.Not(), inc1.Not()])
+                self.m.add(self.w[t + 1][x] == self.w[t][x]).only_enforce_if(self.done[t])
+            for key in set(self._active_keys[t]) & set(self._active_keys[t + 1]):
+                if key[0] not in ("M", "C"):
+                    continue
+                both = self.and_lit([self._any(self._active_keys[t][key]), self._any(self._active_keys[t + 1][key])])
+                if key[0] == "C":
+                    self.m.add(self.w[t + 1][key[1]] == self.w[t][key[1]]).only_enforce_if(both)
+                    continue
+                _, x, y, sign = key
+                for a, b_, s in ((x, y, sign), (y, x, sign)):
+                    up, down = self._moved(t, a)
+                    if s > 0:
+                        self.m.add(self.w[t + 1][b_] >= self.w[t][b_]).only_enforce_if([both, up])
+                        self.m.add(self.w[t + 1][b_] <= self.w[t][b_]).only_enforce_if([both, down])
+                    else:
+                        self.m.add(self.w[t + 1][b_] <= self.w[t][b_]).only_enforce_if([both, up])
+                        self.m.add(self.w[t + 1][b_] >= self.w[t][b_]).only_enforce_if([both, down])
+
+    def _any(self, entries: list) -> cp_model.IntVar:
+        lits = [self.and_lit(enf) if len(enf) > 1 else enf[0] for _, enf in entries]
+        if len(lits) == 1:
+            return lits[0]
+        lit = self.m.new_bool_var("any")
+        self.m.add_bool_or(lits).only_enforce_if(lit)
+        self.m.add_bool_and([x.Not() for x in lits]).only_enforce_if(lit.Not())
+        return lit
+
+    def _moved(self, t: int, x: int) -> tuple[cp_model.IntVar, cp_model.IntVar]:
+        """Literals implied by w[t+1][x] > w[t][x] and by w[t+1][x] < w[t][x]."""
+        key = ("moved", t, x)
+        if key not in self._lits:
+            up, down = self.m.new_bool_var(f"up{t}_{x}"), self.m.new_bool_var(f"down{t}_{x}")
+            self.m.add(self.w[t + 1][x] <= self.w[t][x]).only_enforce_if(up.Not())
+            self.m.add(self.w[t + 1][x] >= self.w[t][x]).only_enforce_if(down.Not())
+            self._lits[key] = (up, down)
+        return self._lits[key]
+
+    def _numeric(self, con: C.Constraint, t: int, enforce: list) -> None:
+        w = self.w[t]
+        if isinstance(con, C.Sum | C.Minus):
+            form = linear_form(self.model_q, con)
+            expr = sum(c * w[q] for q, c in form.coefs)
+            self.m.add(expr <= form.tol).only_enforce_if(enforce)
+            self.m.add(expr >= -form.tol).only_enforce_if(enforce)
+        elif isinstance(con, C.Mult):
+            f = product_form(self.model_q, con)
+            wx, wy, wz = w[f.x], w[f.y], w[f.z]
+            bx = max(abs(wx.proto.domain[0]), abs(wx.proto.domain[-1]))
+            by = max(abs(wy.proto.domain[0]), abs(wy.proto.domain[-1]))
+            prod = self.m.new_int_var(-bx * by, bx * by, f"prod{t}")
+            self.m.add_multiplication_equality(prod, [wx, wy])
+            ax, ay = self.m.new_int_var(0, bx, "ax"), self.m.new_int_var(0, by, "ay")
+            self.m.add_abs_equality(ax, wx)
+            self.m.add_abs_equality(ay, wy)
+            slack = f.b * (ax + ay) + f.a
+            self.m.add(f.a * wz - f.b * prod <= slack).only_enforce_if(enforce)
+            self.m.add(f.b * prod - f.a * wz <= slack).only_enforce_if(enforce)
+
+    # --- objective terms --------------------------------------------------------------------
+    def length_expr(self):
+        return sum(d.Not() for d in self.done[: self.H])
+
+    def qmd_terms(self, kind: str) -> list:
+        """Per step before the goal (or only at the horizon when ``closest``): MaxQMD or TotalQMD."""
+        qs = self.model_q.quantities
+        steps = [self.H] if self.closest else range(self.H + 1)
+        terms = []
+        for t in steps:
+            per = []
+            for x, vs in self.problem.goal.items():
+                costs = [qmd(q, d, vs, qs[x]) for q, d in self.enc.values[x]]
+                per.append(sum(c * lit for c, lit in zip(costs, self.b[t][x], strict=True) if c))
+            if not per:
+                continue
+            if kind == "total":
+                value = sum(per)
+            else:
+                top = max(max(qmd(q, d, vs, qs[x]) for q, d in self.enc.values[x]) for x, vs in self.problem.goal.items())
+                value = self.m.new_int_var(0, top, f"maxqmd{t}")
+                self.m.add_max_equality(value, per)
+            if self.closest:
+                terms.append(value)
+            else:
+                gated = self.m.new_int_var(0, 10**6, f"qmd{t}")
+                self.m.add(gated == value).only_enforce_if(self.done[t].Not())
+                self.m.add(gated == 0).only_enforce_if(self.done[t])
+                terms.append(gated)
+        return terms
+
+    def action_changes(self) -> list:
+        """Literals, one per step, implied by a change of any control value (before the goal)."""
+        out = []
+        for t in range(self.H):
+            lit = self.m.new_bool_var(f"act{t}")
+            for c in self.model_q.controls:
+                self.m.add(self.v[t + 1][c] == self.v[t][c]).only_enforce_if(lit.Not())
+            out.append(lit)
+        return out
+
+
+def _at_step_zero(con: C.Constraint) -> C.Constraint:
+    """The same constraint with every reference moved to step 0 (its table is step-independent)."""
+    from dataclasses import fields, replace
+
+    changes = {}
+    for f in fields(con):
+        value = getattr(con, f.name)
+        if isinstance(value, tuple) and len(value) == 2 and all(isinstance(v, int) for v in value) and f.name in (
+                "x", "y", "z"):
+            changes[f.name] = (0, value[1])
+    return replace(con, **changes) if changes else con
+
+
+def _domain(q) -> tuple[int, int]:
+    """Finite witness bounds: the known grid values, extended by ten spans where unbounded."""
+    known = [g for g in (q.grid(k) for k in range(q.n_landmarks)) if g is not None]
+    if not known:
+        return -DEFAULT_CAP, DEFAULT_CAP
+    lo, hi = min(known), max(known)
+    span = max(hi - lo, 1000)
+    first_inf = q.grid(0) is None
+    last_inf = q.grid(q.n_landmarks - 1) is None
+    return (lo - 10 * span if first_inf else lo, hi + 10 * span if last_inf else hi)

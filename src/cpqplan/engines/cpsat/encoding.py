@@ -1,0 +1,66 @@
+"""Static tables for the CP-SAT compilation, derived from the shared semantics.
+
+Each quantity's (magnitude, direction) pairs are numbered; transitions and constraints become sets
+of allowed index tuples, computed once per model by asking ``semantics.transitions`` and
+``semantics.qualitative`` — so the CP-SAT engine and the explicit engine cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import itertools
+from functools import cached_property
+
+from ...model import constraints as C
+from ...model.compiled import CompiledModel
+from ...semantics import transitions
+from ...semantics.qualitative import holds
+
+Value = tuple[int, int]
+
+
+class Encoding:
+    def __init__(self, model: CompiledModel, semantics: str) -> None:
+        self.model = model
+        self.semantics = semantics
+        self.values: list[list[Value]] = []
+        for q in model.quantities:
+            dirs = (0,) if q.discrete else (-1, 0, 1)
+            self.values.append([(m, d) for m in q.magnitudes for d in dirs])
+        self.index = [{v: i for i, v in enumerate(vals)} for vals in self.values]
+        self._tables: dict[tuple, list[tuple[int, ...]]] = {}
+
+    def transition_pairs(self, qty: int, parity: int) -> list[tuple[int, int]]:
+        """Allowed (index now, index next) for one quantity after a state of the given parity."""
+        key = ("T", qty, parity)
+        if key not in self._tables:
+            q = self.model.quantities[qty]
+            pairs = []
+            for i, value in enumerate(self.values[qty]):
+                for nxt in transitions.successors(value, q.top, self.semantics, parity, q.discrete):
+                    if nxt in self.index[qty]:
+                        pairs.append((i, self.index[qty][nxt]))
+            self._tables[key] = pairs
+        return self._tables[key]
+
+    @cached_property
+    def parities(self) -> tuple[int, ...]:
+        return (0, 1) if self.semantics == "kuipers" else (0,)
+
+    def quantities_of(self, con: C.Constraint) -> list[int]:
+        """The distinct quantities a (single-state) constraint reads, in a fixed order."""
+        return sorted({q for _, q in con.refs})
+
+    def constraint_tuples(self, con: C.Constraint) -> list[tuple[int, ...]]:
+        """Allowed value-index tuples over ``quantities_of(con)`` (all refs read one state)."""
+        key = ("C", con)
+        if key not in self._tables:
+            qs = self.quantities_of(con)
+            position = {q: i for i, q in enumerate(qs)}
+            allowed = []
+            for combo in itertools.product(*(range(len(self.values[q])) for q in qs)):
+                def get(step: int, q: int, combo=combo) -> Value:
+                    return self.values[q][combo[position[q]]]
+                if holds(con, get):
+                    allowed.append(combo)
+            self._tables[key] = allowed
+        return self._tables[key]

@@ -1,0 +1,208 @@
+"""Solving the bounded-horizon model: one horizon, growing horizons, and enumeration.
+
+``plan`` solves at a fixed horizon H (the absorbing goal latch makes the shortest plan of length <= H
+the optimum) and then, if asked, minimises the secondary terms with the length fixed, hinting the
+first solution. ``plan_auto`` grows H until a plan appears (``linear``: H = 1, 2, ...; every smaller
+H proven infeasible, so the first plan is optimal; ``geometric``: H doubles, and the final solve
+minimises the length, which proves optimality the same way).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from ortools.sat.python import cp_model
+
+from ...model.problem import Problem
+from ...plan import Plan
+from ...status import Status
+from ..explicit.planner import PlanResult
+from .compile import Compilation, Objective, TransitionEncoding
+from .encoding import Encoding
+
+
+@dataclass
+class SolverOptions:
+    workers: int = field(default_factory=lambda: os.cpu_count() or 1)
+    timeout: float | None = None
+    seed: int = 0
+    verbose: bool = False
+    transitions: TransitionEncoding = "table"
+
+
+def _solver(opts: SolverOptions, remaining: float | None) -> cp_model.CpSolver:
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = opts.workers
+    solver.parameters.random_seed = opts.seed
+    if opts.workers == 1:
+        solver.parameters.search_branching = cp_model.AUTOMATIC_SEARCH
+    if remaining is not None:
+        solver.parameters.max_time_in_seconds = max(remaining, 0.001)
+    solver.parameters.log_search_progress = opts.verbose
+    return solver
+
+
+def _extract(comp: Compilation, solver: cp_model.CpSolver) -> Plan:
+    p = comp.problem
+    enc = comp.enc
+    n = comp.H
+    for t in range(comp.H + 1):
+        if solver.BooleanValue(comp.reached[t]) or (comp.closest and t == comp.H):
+            n = t
+            break
+    states = [tuple(enc.values[x][solver.Value(comp.v[t][x])] for x in range(len(enc.values)))
+              for t in range(n + 1)]
+    witnesses = None
+    if comp.w is not None:
+        witnesses = [tuple(solver.Value(w) for w in comp.w[t]) for t in range(n + 1)]
+    return Plan(p.model, states, p.semantics, p.quantitative, p.scenario, dict(p.spec.set), witnesses=witnesses)
+
+
+def _stats(solver: cp_model.CpSolver, seconds: float, horizon: int) -> dict[str, Any]:
+    return {"seconds": round(seconds, 6), "horizon": horizon, "branches": solver.NumBranches(),
+            "conflicts": solver.NumConflicts(), "wall_time": round(solver.WallTime(), 6)}
+
+
+def plan(problem: Problem, horizon: int, *, objective: Objective = Objective(),
+         options: SolverOptions | None = None, encoding: Encoding | None = None) -> PlanResult:
+    """Shortest plan of length <= horizon, then the secondary objective terms."""
+    opts = options or SolverOptions()
+    start = time.perf_counter()
+    comp = Compilation(problem, horizon, encoding=encoding, transitions=opts.transitions, closest=objective.closest)
+    build = time.perf_counter() - start
+    secondary = []
+    if objective.qmd != "none":
+        secondary += comp.qmd_terms(objective.qmd)
+    changes = comp.action_changes() if objective.actions else []
+    primary = sum(secondary) if objective.closest else comp.length_expr()
+    comp.m.minimize(primary)
+    solver = _solver(opts, opts.timeout)
+    status = solver.Solve(comp.m)
+    stats = {"engine": "cpsat", "build_seconds": round(build, 6),
+             **_stats(solver, time.perf_counter() - start, horizon)}
+    if status == cp_model.INFEASIBLE:
+        return PlanResult(Status.UNSOLVABLE_INCOMPLETELY, None, "cpsat", stats, f"no plan of length <= {horizon}")
+    if status == cp_model.MODEL_INVALID:
+        return PlanResult(Status.INTERNAL_ERROR, None, "cpsat", stats, comp.m.Validate())
+    if status == cp_model.UNKNOWN:
+        return PlanResult(Status.TIMEOUT, None, "cpsat", stats, f"no answer within {opts.timeout:g} s")
+    optimal = status == cp_model.OPTIMAL
+    parts: dict[str, Any] = {"length": int(solver.Value(comp.length_expr()))}
+    if not objective.closest and (secondary or changes):
+        # lexicographic: keep the proven length, minimise the rest from the first solution
+        comp.m.add(comp.length_expr() == parts["length"])
+        _hint(comp, solver)
+        comp.m.minimize(sum(secondary) + sum(changes))
+        left = None if opts.timeout is None else opts.timeout - (time.perf_counter() - start)
+        solver2 = _solver(opts, left)
+        status2 = solver2.Solve(comp.m)
+        if status2 in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+            solver, optimal = solver2, optimal and status2 == cp_model.OPTIMAL
+        stats["secondary_seconds"] = round(solver2.WallTime(), 6)
+    if secondary:
+        parts["qmd_" + objective.qmd] = int(sum(solver.Value(s) for s in secondary))
+    if changes:
+        parts["control_changes"] = int(sum(solver.Value(c) for c in changes))
+    stats["objective"] = parts
+    found = _extract(comp, solver)
+    if objective.closest:
+        reached = problem.goal_holds(found.states[-1])
+        stats["closest_approach"] = not reached
+        return PlanResult(Status.SOLVED_OPTIMALLY if reached and optimal else Status.SOLVED_SATISFICING,
+                          found, "cpsat", stats, "" if reached else "goal not reached: closest approach")
+    return PlanResult(Status.SOLVED_OPTIMALLY if optimal else Status.SOLVED_SATISFICING, found, "cpsat", stats)
+
+
+def _hint(comp: Compilation, solver: cp_model.CpSolver) -> None:
+    comp.m.clear_hints()
+    for row in comp.v:
+        for var in row:
+            comp.m.add_hint(var, solver.Value(var))
+    if comp.w is not None:
+        for row in comp.w:
+            for var in row:
+                comp.m.add_hint(var, solver.Value(var))
+
+
+def plan_auto(problem: Problem, *, max_horizon: int = 64, growth: Literal["linear", "geometric"] = "geometric",
+              start: int = 1, objective: Objective = Objective(), options: SolverOptions | None = None
+              ) -> PlanResult:
+    """Grow the horizon until a plan is found or ``max_horizon`` is passed."""
+    opts = options or SolverOptions()
+    began = time.perf_counter()
+    encoding = Encoding(problem.model, problem.semantics)
+    tried: list[dict[str, Any]] = []
+    horizon = max(start, 0)
+    proven_below = 0  # every length < proven_below is infeasible
+    while True:
+        left = None if opts.timeout is None else opts.timeout - (time.perf_counter() - began)
+        if left is not None and left <= 0:
+            return PlanResult(Status.TIMEOUT, None, "cpsat", {"engine": "cpsat", "horizons": tried},
+                              f"no plan within {opts.timeout:g} s")
+        step_opts = SolverOptions(opts.workers, left, opts.seed, opts.verbose, opts.transitions)
+        result = plan(problem, horizon, objective=objective, options=step_opts, encoding=encoding)
+        tried.append({"horizon": horizon, "status": result.status.value, "seconds": result.stats.get("seconds")})
+        if result.plan is not None or result.status in (Status.TIMEOUT, Status.INTERNAL_ERROR):
+            # the model at this horizon contains every shorter plan, so its optimum is the shortest
+            result.stats["horizons"] = tried
+            result.stats["seconds"] = round(time.perf_counter() - began, 6)
+            return result
+        if horizon >= max_horizon:
+            return PlanResult(Status.UNSOLVABLE_INCOMPLETELY, None, "cpsat",
+                              {"engine": "cpsat", "horizons": tried,
+                               "seconds": round(time.perf_counter() - began, 6)},
+                              f"no plan of length <= {max_horizon}")
+        horizon = min(max_horizon, horizon + 1 if growth == "linear" else max(1, 2 * horizon))
+
+
+def count_plans(problem: Problem, length: int, *, options: SolverOptions | None = None,
+                limit: int | None = None, collect: bool = False) -> tuple[int, list[Plan]]:
+    """The number of distinct state sequences that are plans of exactly ``length`` transitions.
+
+    Qualitative problems enumerate all solutions directly (every auxiliary literal is a function of
+    the states); with witnesses, each found sequence is excluded by a no-good and the model is solved
+    again, so different witness values never count as different plans.
+    """
+    opts = options or SolverOptions()
+    comp = Compilation(problem, length, transitions=opts.transitions)
+    comp.m.add(comp.length_expr() == length)
+    variables = [var for row in comp.v for var in row]
+    width = len(comp.v[0])
+    seen: set[tuple[int, ...]] = set()
+    plans: list[Plan] = []
+
+    def record(key: tuple[int, ...]) -> None:
+        seen.add(key)
+        if collect:
+            states = [tuple(comp.enc.values[x][key[t * width + x]] for x in range(width)) for t in range(length + 1)]
+            plans.append(Plan(problem.model, states, problem.semantics, problem.quantitative,
+                              problem.scenario, dict(problem.spec.set)))
+
+    def full() -> bool:
+        return limit is not None and len(seen) >= limit
+
+    if comp.w is None:
+        class Collector(cp_model.CpSolverSolutionCallback):
+            def on_solution_callback(self) -> None:
+                key = tuple(self.Value(v) for v in variables)
+                if key not in seen:
+                    record(key)
+                if full():
+                    self.StopSearch()
+
+        solver = _solver(SolverOptions(1, opts.timeout, opts.seed, opts.verbose), opts.timeout)
+        solver.parameters.enumerate_all_solutions = True
+        solver.Solve(comp.m, Collector())
+        return len(seen), plans
+    while not full():
+        solver = _solver(opts, opts.timeout)
+        if solver.Solve(comp.m) not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+            break
+        key = tuple(solver.Value(v) for v in variables)
+        record(key)
+        chosen = [comp.b[t][x][key[t * width + x]] for t in range(length + 1) for x in range(width)]
+        comp.m.add_bool_or([lit.Not() for lit in chosen])
+    return len(seen), plans
