@@ -179,8 +179,7 @@ def _step_ok(a: V, b: V, q: Quantity, semantics: str, from_point: bool) -> bool:
     """Is a -> b a legal move of one quantity? (Written as rules, not as the engines' tables.)"""
     (qa, da), (qb, db) = a, b
     if q.discrete:
-        may_change = semantics == "bratko" or not from_point
-        return db == 0 and (qb == qa or (may_change and abs(qb - qa) == 2))
+        return db == 0 and abs(qb - qa) in (0, 2)
     at_landmark, moved = qa % 2 == 0, qb - qa
     if abs(moved) > 1:
         return False

@@ -56,21 +56,21 @@ def kuipers_from_interval(q: int, d: int, top: int) -> tuple[Value, ...]:
 
 
 @cache
-def discrete(q: int, top: int, may_change: bool) -> tuple[Value, ...]:
-    moves = [(q, STD), (q + 2, STD), (q - 2, STD)] if may_change else [(q, STD)]
+def discrete(q: int, top: int) -> tuple[Value, ...]:
+    """Stay, or step to an adjacent landmark (always std)."""
+    moves = [(q, STD), (q + 2, STD), (q - 2, STD)]
     return tuple((m, e) for m, e in moves if 0 <= m <= top)
 
 
 def successors(value: Value, top: int, semantics: str, depth: int, is_discrete: bool) -> tuple[Value, ...]:
     """Candidate next values of one quantity after the state at ``depth`` (reachability not applied).
 
-    Under ``kuipers`` even depths are time-points; a discrete quantity changes on entering a
-    time-point (interval -> point) and holds its value into the following interval.
+    Under ``kuipers`` even depths are time-points and odd depths intervals. A discrete quantity may
+    step to an adjacent landmark on every transition, under either semantics (as ASPQSIM does).
     """
     q, d = value
-    if semantics == "bratko":
-        return discrete(q, top, True) if is_discrete else bratko(q, d, top)
-    at_point = depth % 2 == 0
     if is_discrete:
-        return discrete(q, top, not at_point)
-    return kuipers_from_point(q, d, top) if at_point else kuipers_from_interval(q, d, top)
+        return discrete(q, top)
+    if semantics == "bratko":
+        return bratko(q, d, top)
+    return kuipers_from_point(q, d, top) if depth % 2 == 0 else kuipers_from_interval(q, d, top)

@@ -1,0 +1,1 @@
+"""Importers from other QSIM planners' model formats."""
