@@ -64,7 +64,8 @@ def main() -> None:
                 "expanded", "expansions/s", "A*/uniform"):
         table.add_column(col)
     for r in rows:
-        table.add_row(r["model"], r["scenario"], f"{1e3 * r['load_s']:.2f}", f"{1e3 * r['sim_s']:.2f}", str(r["behaviours"]),
+        table.add_row(r["model"], r["scenario"], f"{1e3 * r['load_s']:.2f}", f"{1e3 * r['sim_s']:.2f}",
+                      str(r["behaviours"]),
                       f"{r['sim_states_per_s']:.0f}", f"{1e3 * r['plan_s']:.2f}", r["status"], str(r["length"]),
                       str(r["expanded"]), f"{r['expansions_per_s']:.0f}", f"{r['astar_vs_uniform']:.2f}")
     Console(width=180).print(table)

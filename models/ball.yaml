@@ -48,4 +48,5 @@ scenarios:
     doc: the throw back to the ground with the numeric layer on
     initial: {y: zero/inc, v: v0/dec, a: g/std}
     goal: {y: zero/dec}
+    options: {quantitative: true}
 default_scenario: throw

@@ -2,11 +2,12 @@ name: heater
 doc: >
   A room warmed by an electric heater whose power is the control. The room's temperature rises or
   falls with the net heat flow, the heater's power minus the heat lost through the walls, and the
-  loss grows with the difference between the room and the outside (it is zero when they are equal).
-  With the heater off the room stays at the outside temperature. To hold the room steady at the
-  comfort temperature the heater must deliver exactly the loss at that temperature (for walls with
-  conductance k that is k * (comfort - outside)), so the plan has to turn the heater up to that
-  holding power; below it the room settles cooler, above it warmer or the room keeps warming.
+  loss grows with the difference between the room and the outside temperature (it is zero when they
+  are equal). With the heater off the room stays at the outside temperature. To hold the room steady
+  at the comfort temperature the heater must deliver exactly the loss at that temperature (for walls
+  of conductance k that is k * (comfort - outside)), so a plan has to turn the heater up to that
+  holding power. With the power held at the holding value the room warms and settles exactly at the
+  comfort temperature, the single behaviour QSIM predicts.
 parameters:
   t_outside: {default: 5 degC, doc: outside temperature}
   t_comfort: {default: 20 degC, doc: the temperature the room should be held at}
@@ -25,7 +26,7 @@ quantities:
     unit: degC
     resolution: 0.1
   gap:
-    doc: room temperature minus the outside temperature
+    doc: room temperature minus outside temperature
     landmarks: [zero: 0, comfort: t_comfort - t_outside, inf]
     unit: K
     resolution: 0.1 K
@@ -57,4 +58,12 @@ scenarios:
     doc: the same with the numeric layer on
     initial: {power: zero/std, temp: outside/std}
     goal: {temp: comfort/std}
+    options: {quantitative: true}
+  switched_on:
+    doc: >
+      the heater has just been set to the holding power in a cold room; simulated with the control
+      held, the room warms and settles at comfort
+    initial: {power: hold/std, temp: outside}
+    goal: {temp: comfort/std}
+    options: {quantitative: false}
 default_scenario: warm_up

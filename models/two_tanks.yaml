@@ -67,4 +67,10 @@ scenarios:
     doc: the same with the numeric layer on
     initial: {amount_a: zero, amount_b: zero, inflow: if/std}
     goal: {amount_b: eq/std}
+    options: {quantitative: true}
+  fill_a:
+    doc: the same start; the goal is tank A steady at its equilibrium (B still filling, or also steady)
+    initial: {amount_a: zero, amount_b: zero, inflow: if/std}
+    goal: {amount_a: eq/std}
+    options: {quantitative: false}
 default_scenario: fill

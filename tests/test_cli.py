@@ -80,10 +80,12 @@ def test_status_exit_codes(write_model):
             initial: {x: a/std, v: zero/std}
             goal: {x: c}
         """)
-    assert run("plan", str(blocked)).exit_code == 11  # UNSOLVABLE_PROVEN
-    assert run("plan", str(blocked), "--horizon", "1").exit_code == 12  # UNSOLVABLE_INCOMPLETELY
-    assert run("plan", str(blocked), "--timeout", "0").exit_code == 13  # TIMEOUT
-    assert run("plan", "bathtub", "--heuristic", "total").exit_code == 10  # SOLVED_SATISFICING
+    assert run("plan", str(blocked), "--engine", "astar").exit_code == 11  # UNSOLVABLE_PROVEN
+    assert run("plan", str(blocked), "--engine", "astar", "--horizon", "1").exit_code == 12  # UNSOLVABLE_INCOMPLETELY
+    assert run("plan", str(blocked), "--max-horizon", "6").exit_code == 12  # cpsat: no plan within the bound
+    assert run("plan", str(blocked), "--engine", "astar", "--timeout", "0").exit_code == 13  # TIMEOUT
+    assert run("plan", str(blocked), "--timeout", "0").exit_code == 13
+    assert run("plan", "bathtub", "--engine", "astar", "--heuristic", "total").exit_code == 10  # SOLVED_SATISFICING
 
 
 @pytest.mark.parametrize("args,code,text", [

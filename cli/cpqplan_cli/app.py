@@ -38,11 +38,6 @@ class SemanticsChoice(StrEnum):
     kuipers = "kuipers"
 
 
-class SearchChoice(StrEnum):
-    astar = "astar"
-    bfs = "bfs"
-
-
 class HeuristicChoice(StrEnum):
     max = "max"
     total = "total"
@@ -140,6 +135,26 @@ def models_cmd(as_json: JsonOpt = False) -> None:
     console.print(table)
 
 
+class EngineChoice(StrEnum):
+    cpsat = "cpsat"
+    astar = "astar"
+    bfs = "bfs"
+
+
+class QmdChoice(StrEnum):
+    none = "none"
+    max = "max"
+    total = "total"
+
+
+def _horizon(text: str | None) -> int | str | None:
+    if text is None or text == "auto":
+        return text
+    if not text.isdigit():
+        raise typer.BadParameter(f"{text!r} is not a number of transitions or 'auto'", param_hint="--horizon")
+    return int(text)
+
+
 @app.command("plan")
 def plan_cmd(
     model: ModelArg,
@@ -148,28 +163,64 @@ def plan_cmd(
     set_: SetOpt = None,
     semantics: SemOpt = None,
     quantitative: QuantOpt = None,
-    search: Annotated[SearchChoice, typer.Option(
-        help="astar (best-first with a QMD heuristic) or bfs.")] = SearchChoice.astar,
+    engine: Annotated[EngineChoice, typer.Option(
+        help="cpsat (bounded-horizon CP-SAT model), astar (explicit A*) or bfs (explicit breadth-first).")
+    ] = EngineChoice.cpsat,
+    horizon: Annotated[str | None, typer.Option(
+        help="Plan length bound in transitions, or 'auto' (cpsat: grow the horizon; default: the scenario's, "
+             "else auto).")] = None,
+    max_horizon: Annotated[int, typer.Option(min=0, help="Largest horizon 'auto' tries.")] = 64,
+    growth: Annotated[str, typer.Option(help="How 'auto' grows the horizon: geometric (doubling) or linear.")
+                      ] = "geometric",
     heuristic: Annotated[HeuristicChoice, typer.Option(
-        help="A* heuristic: max (MaxQMD, admissible), total (TotalQMD, not admissible), zero (uniform cost)."
+        help="astar: max (MaxQMD, admissible), total (TotalQMD, not admissible), zero (uniform cost)."
     )] = HeuristicChoice.max,
-    horizon: Annotated[int | None, typer.Option(min=0, help="Largest plan length (transitions) to search.")] = None,
+    qmd: Annotated[QmdChoice, typer.Option(
+        help="cpsat: QMD to the goal as a secondary objective (summed over the steps before the goal).")
+    ] = QmdChoice.none,
+    min_actions: Annotated[bool, typer.Option("--min-actions", help="cpsat: prefer fewer control changes.")] = False,
+    closest: Annotated[bool, typer.Option(
+        "--closest", help="cpsat, fixed horizon: if the goal is out of reach, return the closest approach.")] = False,
+    enumerate_all: Annotated[bool, typer.Option(
+        "--all", help="cpsat: list every plan of the minimal length.")] = False,
+    count: Annotated[bool, typer.Option("--count", help="cpsat: count the plans of the minimal length.")] = False,
+    workers: Annotated[int | None, typer.Option(min=1, help="cpsat worker threads (default: all cores).")] = None,
+    seed: Annotated[int, typer.Option(help="cpsat random seed (reproducible with --workers 1).")] = 0,
+    transitions: Annotated[str, typer.Option(help="cpsat transition encoding: table or clauses.")] = "table",
     timeout: Annotated[float | None, typer.Option(min=0, help="Seconds before giving up (status TIMEOUT).")] = None,
-    max_expansions: Annotated[int | None, typer.Option(min=1, help="Expansion budget.")] = None,
+    max_expansions: Annotated[int | None, typer.Option(min=1, help="astar/bfs expansion budget.")] = None,
+    verbose: Annotated[bool, typer.Option("--verbose", help="cpsat: print the solver's search log.")] = False,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Write the plan JSON here.")] = None,
     validate: Annotated[bool, typer.Option(
         "--validate", help="Check the plan with the independent validator.")] = False,
     as_json: JsonOpt = False,
 ) -> None:
     """Find a shortest plan from the initial state to the goal."""
-    from cpqplan.engines.explicit import plan as run_plan
+    from cpqplan.engines import cpsat
+    from cpqplan.solve import solve
     from cpqplan.validate import validate_plan
 
+    if growth not in ("geometric", "linear"):
+        raise typer.BadParameter(f"{growth!r}: use geometric or linear", param_hint="--growth")
+    if transitions not in ("table", "clauses"):
+        raise typer.BadParameter(f"{transitions!r}: use table or clauses", param_hint="--transitions")
+    bound = _horizon(horizon)
+    if (enumerate_all or count or closest or qmd != QmdChoice.none or min_actions) and engine != EngineChoice.cpsat:
+        raise typer.BadParameter("--all, --count, --closest, --qmd and --min-actions need --engine cpsat")
+    if closest and bound in (None, "auto"):
+        raise typer.BadParameter("--closest needs a fixed --horizon N", param_hint="--closest")
     try:
-        prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative, horizon)
-        result = run_plan(prob, search=search.value, heuristic=heuristic.value, timeout=timeout,
-                          max_expansions=max_expansions)
+        prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative)
+        result = solve(prob, engine=engine.value, horizon=bound, max_horizon=max_horizon, growth=growth,
+                       heuristic=heuristic.value, qmd=qmd.value, min_actions=min_actions, closest=closest,
+                       workers=workers, seed=seed, timeout=timeout, max_expansions=max_expansions,
+                       verbose=verbose, transitions=transitions)
         verdict = validate_plan(prob, result.plan) if (validate and result.plan is not None) else None
+        plans = []
+        if (enumerate_all or count) and result.plan is not None:
+            number, plans = cpsat.count_plans(prob, result.plan.length, collect=enumerate_all,
+                                              options=cpsat.SolverOptions(timeout=timeout))
+            result.stats["plans_of_minimal_length"] = number
     except typer.BadParameter:
         raise
     except Exception as exc:
@@ -178,10 +229,16 @@ def plan_cmd(
         "format": "cpqplan.result", "status": result.status.value, "reason": result.reason, "stats": result.stats}
     if verdict is not None:
         data["validation"] = verdict.to_dict()
+    if enumerate_all:
+        data["all_plans"] = [p.to_dict()["states"] for p in plans]
     if as_json:
         console.print_json(json.dumps(data))
     else:
         render.print_result(console, result)
+        for i, p in enumerate(plans, 1):
+            console.print(render.plan_table(p, f"Plan {i} of {len(plans)}"))
+        if "plans_of_minimal_length" in result.stats:
+            console.print(f"plans of length {result.plan.length}: {result.stats['plans_of_minimal_length']}")
         if verdict is not None:
             console.print(f"validator: {verdict}")
     if verdict is not None and not verdict.valid:
@@ -202,8 +259,9 @@ def simulate_cmd(
     set_: SetOpt = None,
     semantics: SemOpt = None,
     quantitative: QuantOpt = None,
-    hold_controls: Annotated[bool, typer.Option("--hold-controls", help="Keep every control quantity at its "
-                                                "initial value (QSIM under one fixed action).")] = False,
+    hold_controls: Annotated[bool, typer.Option("--hold-controls/--free-controls", help="Keep every control "
+                                                "quantity at its initial value (QSIM under one action), or let "
+                                                "the controls move too.")] = True,
     as_json: JsonOpt = False,
 ) -> None:
     """List every behaviour from the initial state up to a depth (as a tree)."""

@@ -20,7 +20,8 @@ def plan_table(plan: Plan, title: str = "") -> Table:
     table = Table(title=title or None, header_style="bold")
     table.add_column("#", justify="right")
     for q in qs:
-        table.add_column(q.name + (" (c)" if q.control else ""), style="cyan" if q.control else None)
+        table.add_column(q.name + (" (c)" if q.control else ""), style="cyan" if q.control else None,
+                         overflow="fold")
     for i in range(len(plan.states)):
         table.add_row(str(i), *(plan.label(i, q.index) for q in qs))
     return table
@@ -48,9 +49,16 @@ def actions_table(plan: Plan) -> Table | None:
 
 def print_result(console: Console, result: PlanResult) -> None:
     stats = result.stats
-    console.print(f"[bold]{result.status.value}[/bold]  engine {result.engine}  "
-                  f"expanded {stats.get('expanded')}  generated {stats.get('generated')}  "
-                  f"{stats.get('seconds', 0):.3f} s")
+    if "expanded" in stats:
+        detail = f"expanded {stats['expanded']}  generated {stats['generated']}"
+    else:
+        tried = ", ".join(str(h["horizon"]) for h in stats.get("horizons", [])) or str(stats.get("horizon"))
+        detail = f"horizons {tried}  branches {stats.get('branches')}  conflicts {stats.get('conflicts')}"
+        parts = stats.get("objective", {})
+        if len(parts) > 1:
+            detail += "  objective " + ", ".join(f"{k} {v}" for k, v in parts.items())
+    console.print(f"[bold]{result.status.value}[/bold]  engine {result.engine}  {detail}  "
+                  f"{stats.get('seconds', 0):.3f} s", highlight=False)
     if result.reason:
         console.print(result.reason)
     if result.plan is None:

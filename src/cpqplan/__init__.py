@@ -4,8 +4,9 @@ Load or build a QSIM model, state a problem, and plan::
 
     import cpqplan
     problem = cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill")
-    result = cpqplan.plan(problem)
+    result = cpqplan.solve(problem)                  # CP-SAT, growing horizon
     print(result.status, result.plan.length)
+    result = cpqplan.plan(problem)                   # the explicit engine: A* with MaxQMD
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from .model.problem import Problem, build_problem, load_problem
 from .model.spec import Forbidden, Landmark, Model, Parameter, Quantity, Rule, Scenario
 from .plan import Plan
 from .shipped import shipped_model, shipped_models
+from .solve import solve
 from .status import Status
 from .validate import Verdict, validate_plan
 
@@ -28,5 +30,5 @@ __all__ = [
     "CompiledModel", "CpqplanError", "Forbidden", "Landmark", "Model", "ModelError", "Parameter", "Plan",
     "PlanFileError", "Problem", "ProblemError", "Quantity", "Rule", "Scenario", "Status", "Verdict",
     "build_problem", "compile_model", "dump_yaml", "load_model", "load_problem", "load_spec", "plan",
-    "rules", "shipped_model", "shipped_models", "simulate", "validate_plan",
+    "rules", "shipped_model", "shipped_models", "simulate", "solve", "validate_plan",
 ]

@@ -136,7 +136,7 @@ def _constraint_ok(con: C.Constraint, cur: tuple[V, ...], prev: tuple[V, ...] | 
                 ra, rb, rc = _side(qx, a), _side(qy, b), _side(qz, c)
                 if ra == rb == 0 and rc != 0:
                     return False
-                if min(sx, sy) >= 0 and a >= zx and b >= zy and not _signs_can_add(ra, rb, rc):
+                if min(sx, sy) > 0 and a >= zx and b >= zy and not _signs_can_add(ra, rb, rc):
                     return False
             return True
         case C.Deriv(x=x, y=y, zero=zero):

@@ -11,6 +11,7 @@ landmark values are kept, so ``--quantitative`` switches the numeric layer on.
 
 from __future__ import annotations
 
+import itertools
 from collections import defaultdict
 from dataclasses import dataclass
 from fractions import Fraction
@@ -130,7 +131,7 @@ class _Importer:
         for term, _ in self.facts["landmark"]:
             landmarks[_atom(term.args[0])].append(_atom(term.args[1]))
         nxt: dict[str, dict[str, str]] = defaultdict(dict)
-        for term, where in self.facts["adjacent_landmark"]:
+        for term, _ in self.facts["adjacent_landmark"]:
             q, a, b = (_atom(x) for x in term.args)
             nxt[q][a] = b
         values: dict[tuple[str, str], float] = {}
@@ -258,7 +259,7 @@ class _Importer:
 def _resolution(known: list[float]) -> float:
     """The coarsest power of ten that leaves an integer witness inside every interval of known values."""
     known = sorted(known)
-    gaps = [Fraction(b) - Fraction(a) for a, b in zip(known, known[1:], strict=False) if b > a]
+    gaps = [Fraction(b) - Fraction(a) for a, b in itertools.pairwise(known) if b > a]
     exponent = 0
     while gaps and any(g / Fraction(10) ** exponent < 2 for g in gaps) and exponent > -9:
         exponent -= 1

@@ -204,8 +204,8 @@ def _check_order(q: Quantity, path: str, problems: _Problems) -> None:
             problems.add(f"{path}.resolution", f"too coarse: at resolution {q.resolution:g} {q.unit} there is "
                                                f"no integer witness strictly between {q.landmarks[ka]} and "
                                                f"{q.landmarks[kb]}")
-    for k, v in enumerate(q.values):
-        if v is not None and math.isinf(v) and 0 < k < q.n_landmarks - 1:
+    for k in range(1, q.n_landmarks - 1):
+        if q.infinite(k):
             problems.add(f"{path}.landmarks[{k}]", "only the first or last landmark may be infinite")
 
 

@@ -76,11 +76,13 @@ class Quantity:
 
     # --- numeric layer ----------------------------------------------------------------------
     def grid(self, k: int) -> int | None:
-        """Landmark k's value as an integer number of resolution units (None if unknown/infinite)."""
+        """Landmark k's value as an integer number of resolution units, rounded to the nearest with
+        halves away from zero (None if unknown/infinite)."""
         value = self.values[k]
         if value is None or math.isinf(value):
             return None
-        return round(value / self.resolution)
+        units = value / self.resolution
+        return int(math.copysign(math.floor(abs(units) + 0.5 + 1e-9), units))  # half away from zero
 
     def bounds(self, q: int) -> tuple[float, float]:
         """Inclusive integer bounds of a witness in magnitude q (±inf where nothing is known)."""

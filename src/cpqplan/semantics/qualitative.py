@@ -70,8 +70,8 @@ def _(con: C.Mult, get: Getter) -> bool:
         rx, ry, rz = rel(qx, a), rel(qy, b), rel(qz, c)
         if rx == 0 and ry == 0 and rz != 0:
             return False
-        # on the non-negative quadrant x*y grows with x and with y
-        if sx >= 0 and sy >= 0 and a >= zx and b >= zy and rz not in sign_add(rx, ry):
+        # on the open positive quadrant x*y grows strictly with x and with y
+        if sx > 0 and sy > 0 and a >= zx and b >= zy and rz not in sign_add(rx, ry):
             return False
     return True
 

@@ -328,7 +328,8 @@ class Compilation:
             if kind == "total":
                 value = sum(per)
             else:
-                top = max(max(qmd(q, d, vs, qs[x]) for q, d in self.enc.values[x]) for x, vs in self.problem.goal.items())
+                top = max(max(qmd(q, d, vs, qs[x]) for q, d in self.enc.values[x])
+                          for x, vs in self.problem.goal.items())
                 value = self.m.new_int_var(0, top, f"maxqmd{t}")
                 self.m.add_max_equality(value, per)
             if self.closest:

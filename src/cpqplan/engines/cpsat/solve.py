@@ -16,12 +16,18 @@ from typing import Any, Literal
 
 from ortools.sat.python import cp_model
 
+from ...errors import ProblemError
 from ...model.problem import Problem
 from ...plan import Plan
 from ...status import Status
+from ..explicit.heuristics import qmd
 from ..explicit.planner import PlanResult
+from ..explicit.states import StateSpace
 from .compile import Compilation, Objective, TransitionEncoding
 from .encoding import Encoding
+
+
+DEFAULT_OBJECTIVE = Objective()
 
 
 @dataclass
@@ -66,7 +72,7 @@ def _stats(solver: cp_model.CpSolver, seconds: float, horizon: int) -> dict[str,
             "conflicts": solver.NumConflicts(), "wall_time": round(solver.WallTime(), 6)}
 
 
-def plan(problem: Problem, horizon: int, *, objective: Objective = Objective(),
+def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJECTIVE,
          options: SolverOptions | None = None, encoding: Encoding | None = None) -> PlanResult:
     """Shortest plan of length <= horizon, then the secondary objective terms."""
     opts = options or SolverOptions()
@@ -84,6 +90,7 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = Objective(),
     stats = {"engine": "cpsat", "build_seconds": round(build, 6),
              **_stats(solver, time.perf_counter() - start, horizon)}
     if status == cp_model.INFEASIBLE:
+        check_initial(problem, encoding=comp.enc)
         return PlanResult(Status.UNSOLVABLE_INCOMPLETELY, None, "cpsat", stats, f"no plan of length <= {horizon}")
     if status == cp_model.MODEL_INVALID:
         return PlanResult(Status.INTERNAL_ERROR, None, "cpsat", stats, comp.m.Validate())
@@ -116,6 +123,21 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = Objective(),
     return PlanResult(Status.SOLVED_OPTIMALLY if optimal else Status.SOLVED_SATISFICING, found, "cpsat", stats)
 
 
+def check_initial(problem: Problem, *, encoding: Encoding | None = None) -> None:
+    """Raise ProblemError if no state satisfies the initial values and the model (qualitatively, then
+    with witnesses), naming the rule the initial values break on their own."""
+    probe = Compilation(problem, 0, encoding=encoding, closest=True)
+    solver = _solver(SolverOptions(workers=1), None)
+    if solver.Solve(probe.m) != cp_model.INFEASIBLE:
+        return
+    space = StateSpace(problem)
+    field = f"scenarios.{problem.scenario}.initial" if problem.scenario else "initial"
+    if space.initial_states():
+        raise ProblemError("no numeric witness values fit the initial state (its landmark values and the "
+                           "sum/minus/mult constraints conflict)", source=problem.model.source, field=field)
+    raise ProblemError(space.explain_initial(), source=problem.model.source, field=field)
+
+
 def _hint(comp: Compilation, solver: cp_model.CpSolver) -> None:
     comp.m.clear_hints()
     for row in comp.v:
@@ -127,16 +149,30 @@ def _hint(comp: Compilation, solver: cp_model.CpSolver) -> None:
                 comp.m.add_hint(var, solver.Value(var))
 
 
+def lower_bound(problem: Problem, encoding: Encoding) -> int:
+    """A proven lower bound on the plan length: the smallest MaxQMD over the possible initial values."""
+    qs = problem.model.quantities
+    bound = 0
+    for x, goal in problem.goal.items():
+        allowed = problem.initial.get(x)
+        start = [v for v in encoding.values[x] if allowed is None or allowed.contains(*v)]
+        bound = max(bound, min((qmd(q, d, goal, qs[x]) for q, d in start), default=0))
+    return bound
+
+
 def plan_auto(problem: Problem, *, max_horizon: int = 64, growth: Literal["linear", "geometric"] = "geometric",
-              start: int = 1, objective: Objective = Objective(), options: SolverOptions | None = None
+              start: int | None = None, objective: Objective = DEFAULT_OBJECTIVE, options: SolverOptions | None = None
               ) -> PlanResult:
-    """Grow the horizon until a plan is found or ``max_horizon`` is passed."""
+    """Grow the horizon until a plan is found or ``max_horizon`` is passed.
+
+    The first horizon is ``start``, by default the MaxQMD lower bound of the initial state (no plan
+    can be shorter), so no solve is spent on horizons that cannot hold a plan.
+    """
     opts = options or SolverOptions()
     began = time.perf_counter()
     encoding = Encoding(problem.model, problem.semantics)
     tried: list[dict[str, Any]] = []
-    horizon = max(start, 0)
-    proven_below = 0  # every length < proven_below is infeasible
+    horizon = min(max_horizon, lower_bound(problem, encoding) if start is None else max(start, 0))
     while True:
         left = None if opts.timeout is None else opts.timeout - (time.perf_counter() - began)
         if left is not None and left <= 0:

@@ -35,9 +35,13 @@ class Simulation:
         return out
 
 
-def simulate(problem: Problem, depth: int, *, hold_controls: bool = False,
+def simulate(problem: Problem, depth: int, *, hold_controls: bool = True,
              max_behaviours: int = 100_000) -> Simulation:
-    """All behaviours up to ``depth`` transitions (``hold_controls``: controls keep their initial value)."""
+    """All behaviours up to ``depth`` transitions.
+
+    By default the control quantities keep their initial values (QSIM under one action, as the
+    paper's planner runs it); ``hold_controls=False`` lets them move like every other quantity.
+    """
     task = PlanningTask(problem)
     behaviours: list[Behaviour] = []
     generated = 0

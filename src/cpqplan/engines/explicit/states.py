@@ -56,9 +56,9 @@ class StateSpace:
     # --- public -----------------------------------------------------------------------------
     def initial_states(self) -> list[State]:
         """Every consistent completion of the (possibly partial) initial state."""
-        return self.solve(self._initial_domains(), None, self.state_items)
+        return self.solve(self.initial_domains(), None, self.state_items)
 
-    def _initial_domains(self) -> list[list[Value]]:
+    def initial_domains(self) -> list[list[Value]]:
         domains = []
         for q in self.quantities:
             allowed = self.problem.initial.get(q.index)
@@ -69,7 +69,7 @@ class StateSpace:
 
     def explain_initial(self) -> str:
         """Why the initial state has no consistent completion: the first rule it breaks on its own."""
-        domains = self._initial_domains()
+        domains = self.initial_domains()
         for item in self.state_items:
             if not self.solve(domains, None, [item]):
                 what = f"rule {item.name!r}: {item.con.text}" if item.con is not None else item.name
@@ -112,8 +112,15 @@ class StateSpace:
     # --- the solver -------------------------------------------------------------------------
     def solve(self, domains: Sequence[list[Value]], prev: State | None, items: Sequence[_Item]) -> list[State]:
         doms = [list(d) for d in domains]
-        if any(not d for d in doms):
+        pending = self.propagate(doms, prev, items)
+        if pending is None:
             return []
+        return self._assemble(doms, prev, pending)
+
+    def propagate(self, doms: list[list[Value]], prev: State | None, items: Sequence[_Item]) -> list[_Item] | None:
+        """Filter ``doms`` in place to a fixpoint; the items still undecided, or None if a domain empties."""
+        if any(not d for d in doms):
+            return None
 
         def dom(step: int, q: int) -> Sequence[Value]:
             return doms[q] if step == 0 else (prev[q],)  # type: ignore[index]
@@ -131,40 +138,49 @@ class StateSpace:
                     undecided.append(item)
                     continue
                 if item.con is None:
-                    return []
+                    return None
                 outcome = self._filter(item.con, doms, prev)
                 if outcome is None:
-                    return []
-                changed |= outcome
-                if len(item.vars) > 1:
+                    return None
+                narrowed, enforced = outcome
+                changed |= narrowed
+                if not enforced:
                     undecided.append(item)
             pending = undecided
-        return self._assemble(doms, prev, pending)
+        return pending
 
-    def _filter(self, con: C.Constraint, doms: list[list[Value]], prev: State | None) -> bool | None:
-        """Keep only supported values of the constraint's quantities; None if one runs empty."""
+    def _filter(self, con: C.Constraint, doms: list[list[Value]], prev: State | None
+                ) -> tuple[bool, bool] | None:
+        """Keep only supported values of the constraint's quantities.
+
+        Returns (narrowed, enforced) — enforced when every remaining combination now satisfies the
+        constraint (it reads at most one quantity of this state), so it need not be checked again —
+        or None when no combination satisfies it.
+        """
         vars_ = sorted({q for step, q in con.refs if step == 0})
         size = 1
         for q in vars_:
             size *= len(doms[q])
         if size > MAX_FILTER_PRODUCT:
-            return False
+            return (False, False)
         supported: list[set[Value]] = [set() for _ in vars_]
         position = {q: i for i, q in enumerate(vars_)}
+        satisfiable = False
         for combo in itertools.product(*(doms[q] for q in vars_)):
             def get(step: int, q: int, combo=combo) -> Value:
                 return combo[position[q]] if step == 0 else prev[q]  # type: ignore[index]
             if holds(con, get):
+                satisfiable = True
                 for i, v in enumerate(combo):
                     supported[i].add(v)
+        if not satisfiable:
+            return None
         changed = False
         for i, q in enumerate(vars_):
             if len(supported[i]) < len(doms[q]):
                 doms[q] = [v for v in doms[q] if v in supported[i]]
                 changed = True
-                if not doms[q]:
-                    return None
-        return changed
+        return (changed, len(vars_) <= 1)
 
     def _assemble(self, doms: list[list[Value]], prev: State | None, items: Sequence[_Item]) -> list[State]:
         order = sorted(range(len(doms)), key=lambda q: (len(doms[q]) > 1, len(doms[q])))
