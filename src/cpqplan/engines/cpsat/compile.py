@@ -22,6 +22,7 @@ from ...model.problem import Problem
 from ...semantics.witness import linear_form, pair_key, product_form
 from ..explicit.heuristics import qmd
 from .encoding import Encoding
+from .reach import Reachability
 
 TransitionEncoding = Literal["table", "clauses"]
 DEFAULT_CAP = 10**6  # witness bound in grid units where no landmark value bounds a quantity
@@ -40,7 +41,8 @@ class Compilation:
     """The CP-SAT model for one problem and horizon, with handles to read a plan back."""
 
     def __init__(self, problem: Problem, horizon: int, *, encoding: Encoding | None = None,
-                 transitions: TransitionEncoding = "table", closest: bool = False) -> None:
+                 transitions: TransitionEncoding = "table", closest: bool = False,
+                 reach: Reachability | None = None) -> None:
         self.problem = problem
         self.model_q = problem.model
         self.H = horizon
@@ -56,9 +58,14 @@ class Compilation:
         self.b = [[[self.m.new_bool_var(f"b{t}_{x}_{k}") for k in range(len(self.enc.values[x]))]
                    for x in range(nq)] for t in range(horizon + 1)]
         for t in range(horizon + 1):
+            layer = reach.layer(t) if reach is not None else None
             for x in range(nq):
                 self.m.add_exactly_one(self.b[t][x])
                 self.m.add(self.v[t][x] == sum(k * lit for k, lit in enumerate(self.b[t][x])))
+                if layer is not None:  # values the relaxation cannot reach at step t
+                    for k, value in enumerate(self.enc.values[x]):
+                        if value not in layer[x]:
+                            self.m.add(self.b[t][x][k] == 0)
         self.done: list[cp_model.IntVar] = []
         self.reached: list[cp_model.IntVar] = []
         self.w: list[list[cp_model.IntVar]] | None = None

@@ -25,7 +25,7 @@ from ..explicit.planner import PlanResult
 from ..explicit.states import StateSpace
 from .compile import Compilation, Objective, TransitionEncoding
 from .encoding import Encoding
-
+from .reach import Reachability
 
 DEFAULT_OBJECTIVE = Objective()
 
@@ -73,11 +73,21 @@ def _stats(solver: cp_model.CpSolver, seconds: float, horizon: int) -> dict[str,
 
 
 def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJECTIVE,
-         options: SolverOptions | None = None, encoding: Encoding | None = None) -> PlanResult:
+         options: SolverOptions | None = None, encoding: Encoding | None = None,
+         reach: Reachability | None = None) -> PlanResult:
     """Shortest plan of length <= horizon, then the secondary objective terms."""
     opts = options or SolverOptions()
     start = time.perf_counter()
-    comp = Compilation(problem, horizon, encoding=encoding, transitions=opts.transitions, closest=objective.closest)
+    reach = reach or Reachability(problem)
+    if not objective.closest and reach.first_goal_layer(horizon) is None:
+        check_initial(problem, encoding=encoding)
+        proven = reach.unreachable(horizon)
+        return PlanResult(Status.UNSOLVABLE_PROVEN if proven else Status.UNSOLVABLE_INCOMPLETELY, None, "cpsat",
+                          {"engine": "cpsat", "seconds": round(time.perf_counter() - start, 6), "horizon": horizon},
+                          "the goal is unreachable from the initial state (reachability fixpoint)" if proven
+                          else f"no plan of length <= {horizon} (reachability bound)")
+    comp = Compilation(problem, horizon, encoding=encoding, transitions=opts.transitions, closest=objective.closest,
+                       reach=reach)
     build = time.perf_counter() - start
     secondary = []
     if objective.qmd != "none":
@@ -171,17 +181,22 @@ def plan_auto(problem: Problem, *, max_horizon: int = 64, growth: Literal["linea
     opts = options or SolverOptions()
     began = time.perf_counter()
     encoding = Encoding(problem.model, problem.semantics)
+    reach = Reachability(problem)
     tried: list[dict[str, Any]] = []
-    horizon = min(max_horizon, lower_bound(problem, encoding) if start is None else max(start, 0))
+    if start is None:
+        first = reach.first_goal_layer(max_horizon)
+        start = max(lower_bound(problem, encoding), first if first is not None else max_horizon)
+    horizon = min(max_horizon, max(start, 0))
     while True:
         left = None if opts.timeout is None else opts.timeout - (time.perf_counter() - began)
         if left is not None and left <= 0:
             return PlanResult(Status.TIMEOUT, None, "cpsat", {"engine": "cpsat", "horizons": tried},
                               f"no plan within {opts.timeout:g} s")
         step_opts = SolverOptions(opts.workers, left, opts.seed, opts.verbose, opts.transitions)
-        result = plan(problem, horizon, objective=objective, options=step_opts, encoding=encoding)
+        result = plan(problem, horizon, objective=objective, options=step_opts, encoding=encoding, reach=reach)
         tried.append({"horizon": horizon, "status": result.status.value, "seconds": result.stats.get("seconds")})
-        if result.plan is not None or result.status in (Status.TIMEOUT, Status.INTERNAL_ERROR):
+        if result.plan is not None or result.status in (Status.TIMEOUT, Status.INTERNAL_ERROR,
+                                                        Status.UNSOLVABLE_PROVEN):
             # the model at this horizon contains every shorter plan, so its optimum is the shortest
             result.stats["horizons"] = tried
             result.stats["seconds"] = round(time.perf_counter() - began, 6)

@@ -134,12 +134,10 @@ class StateSpace:
                 can_true, can_false = item.guard.possible(dom)
                 if not can_true:
                     continue
-                if can_false:
-                    undecided.append(item)
-                    continue
-                if item.con is None:
+                if not can_false and item.con is None:
                     return None
-                outcome = self._filter(item.con, doms, prev)
+                # with the guard decided only the constraint is checked, else the whole implication
+                outcome = self._filter(item.con if not can_false else item, doms, prev)
                 if outcome is None:
                     return None
                 narrowed, enforced = outcome
@@ -149,15 +147,26 @@ class StateSpace:
             pending = undecided
         return pending
 
-    def _filter(self, con: C.Constraint, doms: list[list[Value]], prev: State | None
+    def _filter(self, check: C.Constraint | _Item, doms: list[list[Value]], prev: State | None
                 ) -> tuple[bool, bool] | None:
-        """Keep only supported values of the constraint's quantities.
+        """Keep only supported values of the quantities of a constraint (or of a whole guarded item).
 
-        Returns (narrowed, enforced) — enforced when every remaining combination now satisfies the
-        constraint (it reads at most one quantity of this state), so it need not be checked again —
-        or None when no combination satisfies it.
+        Returns (narrowed, enforced) — enforced when every remaining combination now satisfies it (it
+        reads at most one quantity of this state), so it need not be checked again — or None when no
+        combination satisfies it.
         """
-        vars_ = sorted({q for step, q in con.refs if step == 0})
+        if isinstance(check, _Item):
+            vars_ = list(check.vars)
+            item = check
+
+            def satisfied(get) -> bool:
+                return not item.guard.holds(get) or (item.con is not None and holds(item.con, get))
+        else:
+            vars_ = sorted({q for step, q in check.refs if step == 0})
+            con = check
+
+            def satisfied(get) -> bool:
+                return holds(con, get)
         size = 1
         for q in vars_:
             size *= len(doms[q])
@@ -169,7 +178,7 @@ class StateSpace:
         for combo in itertools.product(*(doms[q] for q in vars_)):
             def get(step: int, q: int, combo=combo) -> Value:
                 return combo[position[q]] if step == 0 else prev[q]  # type: ignore[index]
-            if holds(con, get):
+            if satisfied(get):
                 satisfiable = True
                 for i, v in enumerate(combo):
                     supported[i].add(v)
