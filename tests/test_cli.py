@@ -159,3 +159,36 @@ def test_console_script_runs_in_a_fresh_process():
     proc = subprocess.run([str(exe), "plan", "bathtub", "--json"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0
     assert json.loads(proc.stdout)["status"] == "SOLVED_OPTIMALLY"
+
+
+def test_generate_import_and_sweep_commands(tmp_path):
+    model = tmp_path / "tanks4.yaml"
+    assert run("generate", "tanks", "4", "-o", str(model)).exit_code == 0
+    result = run("plan", str(model), "--json")
+    assert json.loads(result.output)["length"] == 10
+    csv_path, png = tmp_path / "sweep.csv", tmp_path / "sweep.png"
+    result = run("sweep", str(model), "--horizons", "8:11", "--jobs", "2", "--csv", str(csv_path),
+                 "--plot", str(png), "--json")
+    assert result.exit_code == 0
+    rows = json.loads(result.output)
+    assert [(r["horizon"], r["status"], r["length"]) for r in rows] == [
+        (8, "UNSOLVABLE_INCOMPLETELY", None), (9, "UNSOLVABLE_INCOMPLETELY", None),
+        (10, "SOLVED_OPTIMALLY", 10), (11, "SOLVED_OPTIMALLY", 10)]
+    assert csv_path.read_text().count("\n") == 5
+    assert png.stat().st_size > 10_000
+
+
+def test_sweep_over_parameter_values(tmp_path):
+    result = run("sweep", "bathtub", "--horizons", "1,2", "--set", "tub_height=40cm,60cm", "--jobs", "1", "--json")
+    rows = json.loads(result.output)
+    assert [(r["set:tub_height"], r["horizon"], r["length"]) for r in rows] == [
+        ("40cm", 1, None), ("40cm", 2, 2), ("60cm", 1, None), ("60cm", 2, 2)]
+    assert run("sweep", "bathtub", "--horizons", "5:1").exit_code == 2
+    assert run("sweep", "bathtub", "--horizons", "1", "--set", "tub_height").exit_code == 2
+
+
+def test_plan_count_and_all(tmp_path):
+    result = run("plan", "two_tanks", "--all", "--json")
+    data = json.loads(result.output)
+    assert data["stats"]["plans_of_minimal_length"] == 2 and len(data["all_plans"]) == 2
+    assert run("plan", "two_tanks", "--count", "--engine", "astar").exit_code == 2

@@ -315,6 +315,103 @@ def validate_cmd(
     raise typer.Exit(0 if verdict.valid else INVALID_PLAN_EXIT)
 
 
+@app.command("sweep")
+def sweep_cmd(
+    model: ModelArg,
+    horizons: Annotated[str, typer.Option(help="Horizons: START:STOP[:STEP] (inclusive) or a list 4,8,16.")],
+    scenario: ScenarioOpt = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help="NAME=V1,V2,... : one configuration per "
+                                                   "combination of values. Repeatable.")] = None,
+    engine: Annotated[EngineChoice, typer.Option(help="cpsat, astar or bfs.")] = EngineChoice.cpsat,
+    semantics: SemOpt = None,
+    quantitative: QuantOpt = None,
+    jobs: Annotated[int | None, typer.Option(min=1, help="Parallel processes (default: all cores).")] = None,
+    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers per job.")] = 1,
+    timeout: Annotated[float | None, typer.Option(min=0, help="Seconds per solve.")] = None,
+    csv_out: Annotated[Path | None, typer.Option("--csv", help="Write the rows as CSV.")] = None,
+    plot_out: Annotated[Path | None, typer.Option("--plot", help="Plot solve time and status against horizon.")] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Solve at every horizon (and parameter combination), in parallel processes."""
+    from cpqplan.experiments.sweep import parse_horizons, plot, sweep, write_csv
+    from cpqplan.shipped import resolve_model
+
+    try:
+        values = parse_horizons(horizons)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--horizons") from exc
+    sets = {}
+    for item in set_ or []:
+        name, sep, rest = item.partition("=")
+        if not sep or not rest.strip():
+            raise typer.BadParameter(f"{item!r} is not NAME=V1,V2,...", param_hint="--set")
+        sets[name.strip()] = [v.strip() for v in rest.split(",") if v.strip()]
+    try:
+        path, label = resolve_model(model)
+        _load(model, scenario, None, {k: v[0] for k, v in sets.items()}, semantics, quantitative)  # fail early
+        rows = sweep(path, values, sets=sets, scenario=scenario, engine=engine.value, jobs=jobs, workers=workers,
+                     timeout=timeout, semantics=semantics.value if semantics else None, quantitative=quantitative,
+                     progress=not as_json)
+        if csv_out is not None:
+            write_csv(rows, csv_out)
+        if plot_out is not None:
+            plot(rows, plot_out, title=f"{label}: {engine.value}")
+    except Exception as exc:  # noqa: BLE001
+        _fail(exc)
+    if as_json:
+        console.print_json(json.dumps([r.flat() for r in rows]))
+        return
+    table = Table(title=f"sweep of {label} ({engine.value})", header_style="bold")
+    for col in (*sets, "horizon", "status", "length", "seconds", "branches", "conflicts", "expanded"):
+        table.add_column(col)
+    for r in rows:
+        table.add_row(*r.config.values(), str(r.horizon), r.status + (f" ({r.error})" if r.error else ""),
+                      str(r.length if r.length is not None else "-"), f"{r.seconds:.3f}", str(r.branches or "-"),
+                      str(r.conflicts or "-"), str(r.expanded or "-"))
+    console.print(table)
+
+
+@app.command("import-aspqsim")
+def import_aspqsim_cmd(
+    db: Annotated[Path, typer.Argument(help="ASPQSIM database facts (db_NAME.lp).")],
+    goals: Annotated[Path, typer.Argument(help="ASPQSIM initial state and goal facts (goals_NAME.lp).")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="The cpqplan model file to write.")],
+) -> None:
+    """Convert an ASPQSIM model into a cpqplan model (kuipers semantics)."""
+    from cpqplan.importers.aspqsim import import_aspqsim
+    from cpqplan.model.compiled import compile_model
+    from cpqplan.model.loader import dump_yaml
+
+    try:
+        spec = import_aspqsim(db, goals)
+        compile_model(spec, source=str(db))  # the result must load
+        text = dump_yaml(spec)
+    except Exception as exc:  # noqa: BLE001
+        _fail(exc)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    console.print(f"wrote {out}: {len(spec.quantities)} quantities, {len(spec.rules)} rules", highlight=False)
+
+
+@app.command("generate")
+def generate_cmd(
+    family: Annotated[str, typer.Argument(help="Model family: tanks (the N-tank cascade).")],
+    size: Annotated[int, typer.Argument(min=1, help="Its size (number of tanks).")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="The model file to write.")],
+    quantitative: Annotated[bool, typer.Option("--quantitative/--qualitative",
+                                               help="The scenario's numeric layer.")] = False,
+) -> None:
+    """Write a generated model of any size (for scaling measurements)."""
+    from cpqplan.generators import tanks
+    from cpqplan.model.loader import dump_yaml
+
+    if family != "tanks":
+        raise typer.BadParameter(f"unknown family {family!r} (known: tanks)", param_hint="FAMILY")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(dump_yaml(tanks(size, quantitative=quantitative)))
+    console.print(f"wrote {out}", highlight=False)
+
+
 def main() -> None:
     try:
         app()

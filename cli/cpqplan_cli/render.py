@@ -15,8 +15,13 @@ def _fmt(value: float | None) -> str:
     return "?" if value is None else f"{value:g}"
 
 
+WIDE = 10  # more quantities than this: show each state's changes instead of every value
+
+
 def plan_table(plan: Plan, title: str = "") -> Table:
     qs = plan.model.quantities
+    if len(qs) > WIDE:
+        return changes_table(plan, title)
     table = Table(title=title or None, header_style="bold")
     table.add_column("#", justify="right")
     for q in qs:
@@ -24,6 +29,17 @@ def plan_table(plan: Plan, title: str = "") -> Table:
                          overflow="fold")
     for i in range(len(plan.states)):
         table.add_row(str(i), *(plan.label(i, q.index) for q in qs))
+    return table
+
+
+def changes_table(plan: Plan, title: str = "") -> Table:
+    """A compact plan: state 0 in full, then only the quantities whose value changed."""
+    table = Table(title=title or None, header_style="bold")
+    table.add_column("#", justify="right")
+    table.add_column("values (state 0) / changes", overflow="fold")
+    for i in range(len(plan.states)):
+        shown = [q for q in plan.model.quantities if i == 0 or plan.states[i][q.index] != plan.states[i - 1][q.index]]
+        table.add_row(str(i), ", ".join(f"{q.name}={plan.label(i, q.index)}" for q in shown))
     return table
 
 

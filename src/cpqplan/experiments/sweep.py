@@ -1,0 +1,151 @@
+"""Sweep a model over horizons and parameter values, one row per configuration and horizon.
+
+Jobs run in separate processes (one solve each, CP-SAT with an explicit worker count) and report
+through a progress bar; the rows come back in a fixed order whatever order the jobs finish in.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import os
+import time
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+
+@dataclass
+class SweepRow:
+    config: dict[str, str]
+    horizon: int
+    engine: str
+    status: str
+    length: int | None
+    seconds: float
+    objective: dict[str, int] = field(default_factory=dict)
+    branches: int | None = None
+    conflicts: int | None = None
+    expanded: int | None = None
+    error: str = ""
+
+    def flat(self) -> dict[str, Any]:
+        out = {f"set:{k}": v for k, v in self.config.items()}
+        row = asdict(self)
+        row.pop("config")
+        objective = row.pop("objective")
+        out.update(row)
+        out.update({f"objective:{k}": v for k, v in objective.items()})
+        return out
+
+
+def parse_horizons(text: str) -> list[int]:
+    """``1:40`` (inclusive), ``0:60:5`` (with a step), or ``4,8,16``."""
+    text = text.strip()
+    try:
+        if ":" in text:
+            parts = [int(p) for p in text.split(":")]
+            if len(parts) not in (2, 3) or (len(parts) == 3 and parts[2] <= 0):
+                raise ValueError
+            start, stop = parts[0], parts[1]
+            step = parts[2] if len(parts) == 3 else 1
+            values = list(range(start, stop + 1, step))
+        else:
+            values = [int(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise ValueError(f"{text!r} is not START:STOP[:STEP] or a comma-separated list of horizons") from None
+    if not values or min(values) < 0:
+        raise ValueError(f"{text!r} gives no non-negative horizons")
+    return values
+
+
+def _job(model: str, scenario: str | None, config: dict[str, str], horizon: int, engine: str,
+         workers: int, timeout: float | None, semantics: str | None, quantitative: bool | None) -> SweepRow:
+    from ..model.problem import load_problem
+    from ..solve import solve
+
+    start = time.perf_counter()
+    try:
+        problem = load_problem(model, scenario, overrides=config, semantics=semantics, quantitative=quantitative)
+        result = solve(problem, engine=engine, horizon=horizon, workers=workers, timeout=timeout)
+    except Exception as exc:  # noqa: BLE001 - a bad configuration is a row, not a crashed sweep
+        return SweepRow(config, horizon, engine, "ERROR", None, time.perf_counter() - start, error=str(exc))
+    stats = result.stats
+    return SweepRow(config, horizon, engine, result.status.value, result.plan.length if result.plan else None,
+                    round(time.perf_counter() - start, 6), dict(stats.get("objective", {})), stats.get("branches"),
+                    stats.get("conflicts"), stats.get("expanded"))
+
+
+def sweep(model: str | Path, horizons: Sequence[int], *, sets: Mapping[str, Sequence[str]] | None = None,
+          scenario: str | None = None, engine: str = "cpsat", jobs: int | None = None, workers: int = 1,
+          timeout: float | None = None, semantics: str | None = None, quantitative: bool | None = None,
+          progress: bool = True) -> list[SweepRow]:
+    """Solve every (parameter configuration, horizon) pair; rows ordered by configuration, then horizon."""
+    sets = sets or {}
+    names = list(sets)
+    configs = [dict(zip(names, values, strict=True)) for values in itertools.product(*(sets[n] for n in names))]
+    tasks = [(str(model), scenario, c, h, engine, workers, timeout, semantics, quantitative)
+             for c in configs for h in horizons]
+    rows: list[SweepRow | None] = [None] * len(tasks)
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
+    columns = (TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, disable=not progress, transient=True) as bar:
+        done = bar.add_task("sweep", total=len(tasks))
+        if jobs == 1:
+            for i, task in enumerate(tasks):
+                rows[i] = _job(*task)
+                bar.advance(done)
+        else:
+            with ProcessPoolExecutor(max_workers=jobs) as pool:
+                futures = {pool.submit(_job, *task): i for i, task in enumerate(tasks)}
+                for future in as_completed(futures):
+                    rows[futures[future]] = future.result()
+                    bar.advance(done)
+    return [r for r in rows if r is not None]
+
+
+def write_csv(rows: Sequence[SweepRow], path: str | Path) -> None:
+    flat = [r.flat() for r in rows]
+    fields: list[str] = []
+    for row in flat:
+        fields += [k for k in row if k not in fields]
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(flat)
+
+
+def plot(rows: Sequence[SweepRow], path: str | Path, title: str = "") -> None:
+    """Solve time against horizon, one line per configuration, markers by status."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    markers = {"SOLVED_OPTIMALLY": "o", "SOLVED_SATISFICING": "s", "UNSOLVABLE_INCOMPLETELY": "x",
+               "UNSOLVABLE_PROVEN": "X", "TIMEOUT": "^"}
+    groups: dict[str, list[SweepRow]] = {}
+    for r in rows:
+        groups.setdefault(", ".join(f"{k}={v}" for k, v in r.config.items()) or "default", []).append(r)
+    for label, group in groups.items():
+        group = sorted(group, key=lambda r: r.horizon)
+        line, = ax.plot([r.horizon for r in group], [r.seconds for r in group], "-", alpha=0.5, label=label)
+        for status, marker in markers.items():
+            pts = [r for r in group if r.status == status]
+            if pts:
+                ax.scatter([r.horizon for r in pts], [r.seconds for r in pts], marker=marker, color=line.get_color())
+    for status, marker in markers.items():
+        if any(r.status == status for r in rows):
+            ax.scatter([], [], marker=marker, color="gray", label=status.lower().replace("_", " "))
+    ax.set_xlabel("horizon (transitions)")
+    ax.set_ylabel("wall time (s)")
+    ax.set_title(title or "sweep")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,155 @@
+"""The CP-SAT engine: agreement with the explicit engine on every shipped model, witnesses that the
+validator accepts, horizons, objectives, enumeration, reachability, and the regression of enforced
+tables on the pinned ortools."""
+
+from __future__ import annotations
+
+import pytest
+from ortools.sat.python import cp_model
+
+import cpqplan
+from cpqplan import Status
+from cpqplan.engines import cpsat
+from cpqplan.engines.cpsat.reach import Reachability
+from cpqplan.generators import tanks
+
+ONE = cpsat.SolverOptions(workers=1)
+CASES = [(name, scenario, semantics)
+         for name, path in cpqplan.shipped_models().items()
+         for scenario in cpqplan.load_spec(path).scenarios
+         for semantics in ("bratko", "kuipers")]
+
+
+@pytest.mark.parametrize("name,scenario,semantics", CASES)
+def test_shortest_length_matches_the_explicit_engine(name, scenario, semantics):
+    problem = cpqplan.load_problem(cpqplan.shipped_model(name), scenario, semantics=semantics)
+    explicit = cpqplan.plan(problem, search="bfs")
+    result = cpsat.plan_auto(problem, options=ONE)
+    assert result.status is Status.SOLVED_OPTIMALLY
+    assert result.plan.length == explicit.plan.length
+    verdict = cpqplan.validate_plan(problem, result.plan)
+    assert verdict.valid, verdict
+    if problem.quantitative:
+        assert result.plan.witnesses is not None and len(result.plan.witnesses) == len(result.plan.states)
+
+
+def test_enforced_table_constraints_on_the_pinned_ortools():
+    model = cp_model.CpModel()
+    x, y = model.new_int_var(0, 3, "x"), model.new_int_var(0, 3, "y")
+    on = model.new_bool_var("on")
+    model.add_allowed_assignments([x, y], [(0, 1), (1, 2)]).only_enforce_if(on)
+    model.add(x == 3)
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = 1
+    assert solver.Solve(model) == cp_model.OPTIMAL and not solver.BooleanValue(on)
+    model.add(on == 1)
+    assert solver.Solve(model) == cp_model.INFEASIBLE
+
+
+def test_fixed_horizon_statuses():
+    problem = cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill")
+    assert cpsat.plan(problem, 1, options=ONE).status is Status.UNSOLVABLE_INCOMPLETELY
+    longer = cpsat.plan(problem, 9, options=ONE)  # the model at H contains every shorter plan
+    assert longer.status is Status.SOLVED_OPTIMALLY and longer.plan.length == 2
+
+
+def test_both_transition_encodings_agree():
+    problem = cpqplan.load_problem(cpqplan.shipped_model("two_tanks"), "fill")
+    lengths = {enc: cpsat.plan_auto(problem, options=cpsat.SolverOptions(workers=1, transitions=enc)).plan.length
+               for enc in ("table", "clauses")}
+    assert lengths == {"table": 4, "clauses": 4}
+
+
+def test_witnesses_respect_landmark_values():
+    problem = cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill_to_top")
+    plan = cpsat.plan_auto(problem, options=ONE).plan
+    level = problem.model.index["level"]
+    assert plan.witnesses[-1][level] == 500  # the top: 50 cm on a 1 mm grid
+    assert plan.witnesses[0][level] == 0
+    assert 0 < plan.witnesses[1][level] < 500
+
+
+def test_secondary_objectives_are_reported_separately():
+    problem = cpqplan.load_problem(cpqplan.shipped_model("heater"), "warm_up")
+    result = cpsat.plan_auto(problem, objective=cpsat.Objective(qmd="total", actions=True), options=ONE)
+    parts = result.stats["objective"]
+    assert parts["length"] == 4 and "qmd_total" in parts and parts["control_changes"] == 2
+    assert len(result.plan.actions()) == parts["control_changes"] + 1
+
+
+def test_closest_approach_when_the_goal_is_out_of_reach():
+    problem = cpqplan.load_problem(cpqplan.shipped_model("two_tanks"), "fill")
+    result = cpsat.plan(problem, 2, objective=cpsat.Objective(qmd="max", closest=True), options=ONE)
+    assert result.status is Status.SOLVED_SATISFICING
+    assert result.stats["closest_approach"] is True and result.plan.length == 2
+    assert "closest approach" in result.reason
+
+
+def test_reachability_bounds_and_proves():
+    problem = cpqplan.build_problem(cpqplan.compile_model(tanks(6)), tanks(6).scenarios["fill"])
+    reach = Reachability(problem)
+    assert reach.first_goal_layer(40) == 14  # the exact minimum: two transitions per tank, plus two
+    result = cpsat.plan_auto(problem, max_horizon=40, options=ONE)
+    assert result.plan.length == 14 and [h["horizon"] for h in result.stats["horizons"]] == [14]
+
+
+def test_unreachable_goal_is_proven(write_model):
+    path = write_model("""
+        name: wall
+        quantities:
+          x: {landmarks: [a: 0, b: 10, c: 20], unit: m}
+          v: {landmarks: [minf, zero: 0, inf], unit: m/s, control: true}
+        rules:
+          - name: move
+            constraints: ["deriv(x, v)"]
+        forbidden:
+          - {name: wall, when: "x = b"}
+        scenarios:
+          cross: {initial: {x: a/std, v: zero/std}, goal: {x: c}}
+        """)
+    result = cpsat.plan_auto(cpqplan.load_problem(path), options=ONE)
+    assert result.status is Status.UNSOLVABLE_PROVEN
+    assert cpqplan.plan(cpqplan.load_problem(path)).status is Status.UNSOLVABLE_PROVEN
+
+
+def test_inconsistent_initial_state_is_a_problem_error(write_model):
+    path = write_model("""
+        name: tank
+        quantities:
+          level: {landmarks: [zero: 0, top: 10], unit: cm}
+          inflow: {landmarks: [zero: 0, inf], unit: cm/s}
+        rules:
+          - name: fill
+            constraints: ["deriv(level, inflow)"]
+        scenarios:
+          s: {initial: {level: zero/inc, inflow: zero/std}, goal: {level: top}}
+        """)
+    with pytest.raises(cpqplan.ProblemError, match=r"breaks rule 'fill': deriv\(level, inflow\)"):
+        cpsat.plan_auto(cpqplan.load_problem(path), options=ONE)
+
+
+def test_counting_plans_of_the_minimal_length():
+    problem = cpqplan.load_problem(cpqplan.shipped_model("two_tanks"), "fill")
+    count, plans = cpsat.count_plans(problem, 4, collect=True, options=ONE)
+    assert count == len(plans) == 2
+    assert all(cpqplan.validate_plan(problem, p).valid for p in plans)
+    assert len({tuple(p.states) for p in plans}) == 2
+    numeric = cpqplan.load_problem(cpqplan.shipped_model("two_tanks"), "fill_numeric")
+    assert cpsat.count_plans(numeric, 4, options=ONE)[0] == 2  # witnesses never make a plan count twice
+
+
+def test_tanks_family_scales_linearly_in_plan_length():
+    for n in (1, 2, 5):
+        spec = tanks(n)
+        problem = cpqplan.build_problem(cpqplan.compile_model(spec), spec.scenarios["fill"])
+        result = cpsat.plan_auto(problem, options=ONE)
+        assert result.plan.length == 2 * n + 2 and result.plan.time_steps == n + 1
+        assert cpqplan.validate_plan(problem, result.plan).valid
+
+
+def test_solve_entry_point_dispatches_engines():
+    problem = cpqplan.load_problem(cpqplan.shipped_model("ball"), "throw")
+    lengths = {e: cpqplan.solve(problem, engine=e, workers=1).plan.length for e in ("cpsat", "astar", "bfs")}
+    assert lengths == {"cpsat": 4, "astar": 4, "bfs": 4}
+    with pytest.raises(ValueError, match="closest approach needs a fixed horizon"):
+        cpqplan.solve(problem, closest=True)
