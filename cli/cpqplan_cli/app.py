@@ -356,7 +356,7 @@ def sweep_cmd(
             write_csv(rows, csv_out)
         if plot_out is not None:
             plot(rows, plot_out, title=f"{label}: {engine.value}")
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         _fail(exc)
     if as_json:
         console.print_json(json.dumps([r.flat() for r in rows]))
@@ -386,7 +386,7 @@ def import_aspqsim_cmd(
         spec = import_aspqsim(db, goals)
         compile_model(spec, source=str(db))  # the result must load
         text = dump_yaml(spec)
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         _fail(exc)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)

@@ -72,7 +72,7 @@ def _job(model: str, scenario: str | None, config: dict[str, str], horizon: int,
     try:
         problem = load_problem(model, scenario, overrides=config, semantics=semantics, quantitative=quantitative)
         result = solve(problem, engine=engine, horizon=horizon, workers=workers, timeout=timeout)
-    except Exception as exc:  # noqa: BLE001 - a bad configuration is a row, not a crashed sweep
+    except Exception as exc:
         return SweepRow(config, horizon, engine, "ERROR", None, time.perf_counter() - start, error=str(exc))
     stats = result.stats
     return SweepRow(config, horizon, engine, result.status.value, result.plan.length if result.plan else None,
