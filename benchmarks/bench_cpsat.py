@@ -89,7 +89,7 @@ def section_tanks(repeats: int, opts: cpsat.SolverOptions, sizes: list[int]) -> 
     rows = []
     for n in sizes:
         problem = tanks_problem(n)
-        t_cp, r = median_time(lambda p=problem: cpsat.plan_auto(p, max_horizon=4 * n + 8, options=opts), repeats)
+        t_cp, r = median_time(lambda p=problem, n=n: cpsat.plan_auto(p, max_horizon=4 * n + 8, options=opts), repeats)
         row = {"n": n, "quantities": len(problem.model.quantities), "cpsat_s": t_cp, "status": r.status.value,
                "length": r.plan.length if r.plan else None, "horizons": [h["horizon"] for h in r.stats["horizons"]],
                "build_s": r.stats.get("build_seconds")}

@@ -153,3 +153,54 @@ def test_solve_entry_point_dispatches_engines():
     assert lengths == {"cpsat": 4, "astar": 4, "bfs": 4}
     with pytest.raises(ValueError, match="closest approach needs a fixed horizon"):
         cpqplan.solve(problem, closest=True)
+
+
+ARM = """
+name: arm
+parameters:
+  F: 30 cm
+quantities:
+  phi:
+    landmarks: [m90: -90, zero: 0, p90: 90]
+    unit: deg
+    resolution: 0.1 deg
+  h:
+    landmarks: [mF: -F, low: -25 cm, zero: 0, F: F]
+    unit: cm
+    resolution: 1 mm
+  w:
+    landmarks: [minf, zero: 0, inf]
+    unit: deg/s
+    control: true
+rules:
+  - name: geometry
+    constraints:
+      - "function(phi, h)": {points: [[m90, mF], [zero, zero], [p90, F]], expr: "F * sin(phi)"}
+      - deriv(phi, w)
+scenarios:
+  lift:
+    initial: {phi: m90/std, w: zero/std}
+    goal: {h: low}
+"""
+
+
+def test_function_envelopes_bound_the_witnesses(write_model):
+    import math
+
+    problem = cpqplan.load_problem(write_model(ARM), "lift")
+    env = problem.model.rules[0].constraints[0].envelope
+    assert [q for q, _ in env] == [0, 1, 2, 3, 4]
+    result = cpsat.plan_auto(problem, options=ONE)
+    plan = result.plan
+    assert result.status is Status.SOLVED_OPTIMALLY and plan.length == 2
+    assert cpqplan.validate_plan(problem, plan).valid
+    phi, h = problem.model.index["phi"], problem.model.index["h"]
+    for w in plan.witnesses:  # below zero the sine is convex: the tangents keep h from undercutting it
+        assert w[h] >= 300 * math.sin(math.radians(w[phi] / 10)) - 12
+    # h = -25 cm needs phi below -56 degrees: the envelope makes the witness say so
+    assert plan.witnesses[-1][h] == -250 and plan.witnesses[-1][phi] < -540
+    broken = [list(w) for w in plan.witnesses]
+    broken[-1][phi] = -100  # -10 degrees: far off the sine for h = -25 cm
+    verdict = cpqplan.validate_plan(problem, cpqplan.Plan(problem.model, plan.states,
+                                                          witnesses=[tuple(w) for w in broken]))
+    assert verdict.kind == "witness" and "envelope" in verdict.message

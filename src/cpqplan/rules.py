@@ -45,8 +45,9 @@ def constant(x: str, landmark: str | None = None) -> Constraint:
     return _make("constant", (x,) if landmark is None else (x, landmark))
 
 
-def function(x: str, y: str, points: Iterable[Sequence[str]]) -> Constraint:
-    return Constraint(kind="function", args=(x, y), points=tuple((a, b) for a, b in points))
+def function(x: str, y: str, points: Iterable[Sequence[str]], expr: str | None = None) -> Constraint:
+    """y = f(x) through landmark points; ``expr`` (e.g. ``"f_length * sin(phi)"``) adds numeric envelopes."""
+    return Constraint(kind="function", args=(x, y), points=tuple((a, b) for a, b in points), expr=expr)
 
 
 def require(condition: str) -> Constraint:

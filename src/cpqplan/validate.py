@@ -220,6 +220,10 @@ def _witness_ok(plan_model: CompiledModel, states: list[tuple[V, ...]], witnesse
                 x, y = (w[r[1]] * res[r[1]] for r in (con.x, con.y))
                 if abs(x + y) > res[con.x[1]]:
                     raise _Broken("witness", i, f"{con.text} does not hold for the witness values")
+            elif isinstance(con, C.Function):
+                forms = con.envelope_at(state[con.x[1]][0])
+                if any(a * w[con.x[1]] + b * w[con.y[1]] > c for a, b, c in forms):
+                    raise _Broken("witness", i, f"{con.text}: the witness values leave the function's envelope")
             elif isinstance(con, C.Mult):
                 wx, wy, wz = (w[r[1]] for r in (con.x, con.y, con.z))
                 rx, ry, rz = (res[r[1]] for r in (con.x, con.y, con.z))

@@ -15,6 +15,7 @@ import pint
 
 from ..errors import ModelError
 from ..expressions import evaluate
+from ..semantics.envelope import envelope_forms
 from ..units import magnitude_in, registry, unit
 from . import conditions
 from . import constraints as C
@@ -131,7 +132,7 @@ def compile_model(spec: ModelSpec, overrides: Mapping[str, Value] | None = None,
         compiled = []
         for j, con in enumerate(rule.constraints):
             try:
-                compiled.append(_compile_constraint(con, quantities, index, resolver, rule.transition, si))
+                compiled.append(_compile_constraint(con, quantities, index, resolver, rule.transition, params))
             except ValueError as exc:
                 problems.add(f"{path}.constraints[{j}] {con.text()}", str(exc))
         target = trules if rule.transition else rules
@@ -226,7 +227,8 @@ def _ref(arg: str, index: Mapping[str, int], transition: bool) -> C.Ref:
 
 
 def _compile_constraint(con: Any, quantities: tuple[Quantity, ...], index: Mapping[str, int],
-                        resolver: _Resolver, transition: bool, si: list[float]) -> C.Constraint:
+                        resolver: _Resolver, transition: bool, params: Mapping[str, pint.Quantity]
+                        ) -> C.Constraint:
     text = con.text()
     if con.kind == "require":
         return C.Require(text, conditions.parse(con.condition, resolver, transition=transition))
@@ -270,8 +272,28 @@ def _compile_constraint(con: Any, quantities: tuple[Quantity, ...], index: Mappi
         xs = [p[0] for p in points]
         if any(b <= a for a, b in itertools.pairwise(xs)):
             raise ValueError("the points' x landmarks must be strictly increasing")
-        return C.Function(text, refs[0], refs[1], points)
+        envelope = ()
+        if con.expr:
+            envelope = envelope_forms(_function_of(con.expr, qs[0], qs[1], params), qs[0], qs[1], xs[0], xs[-1])
+        return C.Function(text, refs[0], refs[1], points, envelope)
     raise ValueError(f"unsupported constraint kind {con.kind!r}")
+
+
+def _function_of(expr: str, qx: Quantity, qy: Quantity, params: Mapping[str, pint.Quantity]):
+    """``expr`` as a float function from x (in x's unit) to y (in y's unit); checked at x's landmarks."""
+    x_unit, y_unit = unit(qx.unit), unit(qy.unit)
+
+    def f(x: float) -> float:
+        value = evaluate(expr, {**params, qx.name: registry().Quantity(x, x_unit)})
+        return magnitude_in(value, y_unit)
+
+    for value in qx.values:
+        if value is not None and not math.isinf(value):
+            try:
+                f(value)
+            except ValueError as exc:
+                raise ValueError(f"expr {expr!r}: {exc}") from exc
+    return f
 
 
 def _check_dimensions(kind: str, qs: list[Quantity]) -> None:

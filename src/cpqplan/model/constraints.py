@@ -110,6 +110,14 @@ class Function(Constraint):
     x: Ref
     y: Ref
     points: tuple[tuple[int, int], ...]
+    envelope: tuple[tuple[int, tuple[tuple[int, int, int], ...]], ...] = ()  # per x magnitude: a*wx + b*wy <= c
+
+    def envelope_at(self, q: int) -> tuple[tuple[int, int, int], ...]:
+        """The envelope inequalities that hold while x is at magnitude q (none if not declared)."""
+        for mag, forms in self.envelope:
+            if mag == q:
+                return forms
+        return ()
 
     @property
     def shapes(self) -> tuple[int, ...]:

@@ -103,6 +103,7 @@ class Constraint(_Record):
     args: tuple[str, ...] = ()
     corr: tuple[tuple[str, ...], ...] = ()
     points: tuple[tuple[str, str], ...] = ()
+    expr: str | None = None  # function only: y as an expression of x (named by its quantity)
     condition: str | None = None
 
     @model_validator(mode="before")
@@ -141,8 +142,8 @@ class Constraint(_Record):
             raise ValueError(f"{self.kind} takes no corresponding values")
         if self.kind == "function" and len(self.points) < 2:
             raise ValueError("function needs at least two points [[x_landmark, y_landmark], ...]")
-        if self.points and self.kind != "function":
-            raise ValueError("only function takes points")
+        if (self.points or self.expr) and self.kind != "function":
+            raise ValueError("only function takes points and expr")
         return self
 
     def text(self) -> str:
@@ -155,7 +156,10 @@ class Constraint(_Record):
         if self.kind == "require":
             return {"require": self.condition}
         if self.points:
-            return {self.text(): {"points": [list(p) for p in self.points]}}
+            body: dict[str, Any] = {"points": [list(p) for p in self.points]}
+            if self.expr:
+                body["expr"] = self.expr
+            return {self.text(): body}
         if self.corr:
             return {self.text(): [list(t) for t in self.corr]}
         return self.text()

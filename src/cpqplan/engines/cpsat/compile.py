@@ -202,7 +202,8 @@ class Compilation:
                                        self.enc.constraint_tuples(_at_step_zero(con))).only_enforce_if(enforce)
         if step == 0:
             key = pair_key(con)
-            if key is not None or isinstance(con, C.Sum | C.Minus | C.Mult):
+            numeric = isinstance(con, C.Sum | C.Minus | C.Mult) or (isinstance(con, C.Function) and con.envelope)
+            if key is not None or numeric:
                 self._active_keys[t].setdefault(key or ("F", con), []).append((con, enforce))
 
     def _add_state_rules(self, t: int) -> None:
@@ -302,6 +303,12 @@ class Compilation:
             expr = sum(c * w[q] for q, c in form.coefs)
             self.m.add(expr <= form.tol).only_enforce_if(enforce)
             self.m.add(expr >= -form.tol).only_enforce_if(enforce)
+        elif isinstance(con, C.Function):
+            x, y = con.x[1], con.y[1]
+            for mag, forms in con.envelope:
+                at = self.value_lit(t, x, lambda val, mag=mag: val[0] == mag)
+                for a, b, c in forms:
+                    self.m.add(a * w[x] + b * w[y] <= c).only_enforce_if([*enforce, at])
         elif isinstance(con, C.Mult):
             f = product_form(self.model_q, con)
             wx, wy, wz = w[f.x], w[f.y], w[f.z]
