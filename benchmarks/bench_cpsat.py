@@ -24,6 +24,7 @@ from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
+from timing import median_time  # benchmarks/timing.py (the script folder is on sys.path)
 
 import cpqplan
 from cpqplan.engines import cpsat
@@ -32,15 +33,6 @@ from cpqplan.importers.aspqsim import import_aspqsim
 
 REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "aspqsim"
 console = Console(width=160)
-
-
-def median_time(fn, repeats: int):
-    times, value = [], None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), value
 
 
 def problems() -> list[tuple[str, cpqplan.Problem]]:

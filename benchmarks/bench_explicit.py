@@ -11,22 +11,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 
 from rich.console import Console
 from rich.table import Table
+from timing import median_time  # benchmarks/timing.py (the script folder is on sys.path)
 
 import cpqplan
-
-
-def _median_time(fn, repeats: int):
-    times, value = [], None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), value
 
 
 def run(repeats: int, depth: int) -> list[dict]:
@@ -34,11 +24,11 @@ def run(repeats: int, depth: int) -> list[dict]:
     for name, path in cpqplan.shipped_models().items():
         spec = cpqplan.load_spec(path)
         for scenario in spec.scenarios:
-            t_load, problem = _median_time(lambda p=path, s=scenario: cpqplan.load_problem(p, s), repeats)
+            t_load, problem = median_time(lambda p=path, s=scenario: cpqplan.load_problem(p, s), repeats)
             # every simulate/plan call builds its own state space, so no cached successors carry over
-            t_sim, simulation = _median_time(lambda p=problem: cpqplan.simulate(p, depth), repeats)
-            t_plan, result = _median_time(lambda p=problem: cpqplan.plan(p, heuristic="max"), repeats)
-            t_blind, _ = _median_time(lambda p=problem: cpqplan.plan(p, heuristic="zero"), repeats)
+            t_sim, simulation = median_time(lambda p=problem: cpqplan.simulate(p, depth), repeats)
+            t_plan, result = median_time(lambda p=problem: cpqplan.plan(p, heuristic="max"), repeats)
+            t_blind, _ = median_time(lambda p=problem: cpqplan.plan(p, heuristic="zero"), repeats)
             rows.append({
                 "model": name, "scenario": scenario, "load_s": t_load,
                 "sim_s": t_sim, "behaviours": len(simulation.behaviours),

@@ -19,3 +19,24 @@ def write_model(tmp_path: Path):
         return path
 
     return write
+
+
+WALL = """
+name: wall
+quantities:
+  x: {landmarks: [a: 0, b: 10, c: 20], unit: m}
+  v: {landmarks: [minf, zero: 0, inf], unit: m/s, control: true}
+rules:
+  - name: move
+    constraints: ["deriv(x, v)"]
+forbidden:
+  - {name: wall, when: "x = b"}
+scenarios:
+  cross: {initial: {x: a/std, v: zero/std}, goal: {x: c}}
+"""
+
+
+@pytest.fixture
+def wall_model(write_model) -> Path:
+    """A model whose goal lies behind a forbidden landmark: no plan exists, at any horizon."""
+    return write_model(WALL, "wall.yaml")

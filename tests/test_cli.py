@@ -64,22 +64,8 @@ def test_simulate_counts_behaviours():
     assert "3 behaviour(s)" in tree.output and "behaviour 3: quiescent" in tree.output
 
 
-def test_status_exit_codes(write_model):
-    blocked = write_model("""
-        name: wall
-        quantities:
-          x: {landmarks: [a: 0, b: 10, c: 20], unit: m}
-          v: {landmarks: [minf, zero: 0, inf], unit: m/s, control: true}
-        rules:
-          - name: move
-            constraints: ["deriv(x, v)"]
-        forbidden:
-          - {name: wall, when: "x = b"}
-        scenarios:
-          cross:
-            initial: {x: a/std, v: zero/std}
-            goal: {x: c}
-        """)
+def test_status_exit_codes(wall_model):
+    blocked = wall_model
     assert run("plan", str(blocked), "--engine", "astar").exit_code == 11  # UNSOLVABLE_PROVEN
     assert run("plan", str(blocked), "--engine", "astar", "--horizon", "1").exit_code == 12  # UNSOLVABLE_INCOMPLETELY
     assert run("plan", str(blocked), "--max-horizon", "6").exit_code == 12  # cpsat: no plan within the bound

@@ -93,20 +93,8 @@ def test_reachability_bounds_and_proves():
     assert result.plan.length == 14 and [h["horizon"] for h in result.stats["horizons"]] == [14]
 
 
-def test_unreachable_goal_is_proven(write_model):
-    path = write_model("""
-        name: wall
-        quantities:
-          x: {landmarks: [a: 0, b: 10, c: 20], unit: m}
-          v: {landmarks: [minf, zero: 0, inf], unit: m/s, control: true}
-        rules:
-          - name: move
-            constraints: ["deriv(x, v)"]
-        forbidden:
-          - {name: wall, when: "x = b"}
-        scenarios:
-          cross: {initial: {x: a/std, v: zero/std}, goal: {x: c}}
-        """)
+def test_unreachable_goal_is_proven(wall_model):
+    path = wall_model
     result = cpsat.plan_auto(cpqplan.load_problem(path), options=ONE)
     assert result.status is Status.UNSOLVABLE_PROVEN
     assert cpqplan.plan(cpqplan.load_problem(path)).status is Status.UNSOLVABLE_PROVEN
