@@ -86,6 +86,8 @@ def test_expansion_limit_and_memout(line):
     assert result.status is Status.UNSOLVABLE_INCOMPLETELY and "expansion limit" in result.reason
     result = cpqplan.plan(problem, max_nodes=3)
     assert result.status is Status.MEMOUT
+    result = cpqplan.plan(problem, max_memory_mb=1)  # any Python process is larger than 1 MiB
+    assert result.status is Status.MEMOUT and "peak memory" in result.reason
 
 
 def test_timeout(line):

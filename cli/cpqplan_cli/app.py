@@ -189,6 +189,8 @@ def plan_cmd(
     transitions: Annotated[str, typer.Option(help="cpsat transition encoding: table or clauses.")] = "table",
     timeout: Annotated[float | None, typer.Option(min=0, help="Seconds before giving up (status TIMEOUT).")] = None,
     max_expansions: Annotated[int | None, typer.Option(min=1, help="astar/bfs expansion budget.")] = None,
+    max_memory: Annotated[float | None, typer.Option(
+        min=1, help="astar/bfs: peak memory budget in MiB (status MEMOUT).")] = None,
     verbose: Annotated[bool, typer.Option("--verbose", help="cpsat: print the solver's search log.")] = False,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Write the plan JSON here.")] = None,
     validate: Annotated[bool, typer.Option(
@@ -214,7 +216,7 @@ def plan_cmd(
         result = solve(prob, engine=engine.value, horizon=bound, max_horizon=max_horizon, growth=growth,
                        heuristic=heuristic.value, qmd=qmd.value, min_actions=min_actions, closest=closest,
                        workers=workers, seed=seed, timeout=timeout, max_expansions=max_expansions,
-                       verbose=verbose, transitions=transitions)
+                       max_memory_mb=max_memory, verbose=verbose, transitions=transitions)
         verdict = validate_plan(prob, result.plan) if (validate and result.plan is not None) else None
         plans = []
         if (enumerate_all or count) and result.plan is not None:

@@ -20,14 +20,15 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
           max_horizon: int = 64, growth: Literal["linear", "geometric"] = "geometric",
           heuristic: str = "max", qmd: Literal["none", "max", "total"] = "none", min_actions: bool = False,
           closest: bool = False, workers: int | None = None, seed: int = 0, timeout: float | None = None,
-          max_expansions: int | None = None, verbose: bool = False,
+          max_expansions: int | None = None, max_memory_mb: float | None = None, verbose: bool = False,
           transitions: Literal["table", "clauses"] = "table") -> PlanResult:
     """Plan with the chosen engine. ``horizon`` None means the problem's own, else ``auto``."""
     if horizon is None:
         horizon = problem.horizon if problem.horizon is not None else "auto"
     if engine in ("astar", "bfs"):
         return explicit_plan(problem, search=engine, heuristic=heuristic, timeout=timeout,
-                             max_expansions=max_expansions, max_depth=None if horizon == "auto" else horizon)
+                             max_expansions=max_expansions, max_depth=None if horizon == "auto" else horizon,
+                             max_memory_mb=max_memory_mb)
     options = cpsat.SolverOptions(timeout=timeout, seed=seed, verbose=verbose, transitions=transitions)
     if workers is not None:
         options.workers = workers

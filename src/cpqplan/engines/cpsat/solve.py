@@ -218,7 +218,7 @@ def count_plans(problem: Problem, length: int, *, options: SolverOptions | None 
     again, so different witness values never count as different plans.
     """
     opts = options or SolverOptions()
-    comp = Compilation(problem, length, transitions=opts.transitions)
+    comp = Compilation(problem, length, transitions=opts.transitions, reach=Reachability(problem))
     comp.m.add(comp.length_expr() == length)
     variables = [var for row in comp.v for var in row]
     width = len(comp.v[0])

@@ -100,10 +100,11 @@ class PlanningTask:
 
 def plan(problem: Problem, *, search: Search = "astar", heuristic: str = "max", timeout: float | None = None,
          max_expansions: int | None = None, max_depth: int | None = None,
-         max_nodes: int = 2_000_000) -> PlanResult:
+         max_nodes: int = 2_000_000, max_memory_mb: float | None = None) -> PlanResult:
     """Find a shortest plan (A* with MaxQMD or zero, or BFS), or say why there is none."""
     task = PlanningTask(problem)
-    limits = Limits(timeout, max_expansions, max_nodes, max_depth if max_depth is not None else problem.horizon)
+    limits = Limits(timeout, max_expansions, max_nodes, max_depth if max_depth is not None else problem.horizon,
+                    max_memory_mb)
     if search == "bfs":
         result, name = breadth_first(task, limits), "explicit/bfs"
     else:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import resource
 import time
 from collections import deque
 from collections.abc import Callable, Hashable, Iterable
@@ -29,6 +30,7 @@ class Limits:
     max_expansions: int | None = None
     max_nodes: int = 2_000_000
     max_depth: int | None = None
+    max_memory_mb: float | None = None  # peak resident memory of the process
 
 
 @dataclass
@@ -139,6 +141,12 @@ def _check_limits(result: SearchResult, limits: Limits, start: float, stored: in
     if stored > limits.max_nodes:
         result.status, result.reason = Status.MEMOUT, f"more than {limits.max_nodes} search nodes stored"
         return True
+    if limits.max_memory_mb is not None and result.expanded % 256 == 0:
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+        if peak > limits.max_memory_mb:
+            result.status = Status.MEMOUT
+            result.reason = f"peak memory {peak:.0f} MiB over {limits.max_memory_mb:g} MiB"
+            return True
     return False
 
 
