@@ -11,7 +11,7 @@ docs/semantics.md states the semantics; docs/cpsat.md the encoding choices and t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 from ortools.sat.python import cp_model
@@ -44,7 +44,7 @@ class Compilation:
                  transitions: TransitionEncoding = "table", closest: bool = False,
                  reach: Reachability | None = None) -> None:
         self.problem = problem
-        self.model_q = problem.model
+        self.compiled = problem.model
         self.H = horizon
         self.enc = encoding or Encoding(problem.model, problem.semantics)
         self.m = cp_model.CpModel()
@@ -52,7 +52,7 @@ class Compilation:
         self.closest = closest
         self._lits: dict[tuple, cp_model.IntVar] = {}
         self._true = self.m.new_constant(1)
-        nq = len(self.model_q.quantities)
+        nq = len(self.compiled.quantities)
         self.v = [[self.m.new_int_var(0, len(self.enc.values[x]) - 1, f"v{t}_{x}") for x in range(nq)]
                   for t in range(horizon + 1)]
         self.b = [[[self.m.new_bool_var(f"b{t}_{x}_{k}") for k in range(len(self.enc.values[x]))]
@@ -163,7 +163,7 @@ class Compilation:
             self.m.add(self.done[self.H] == 1)
 
     def _add_transitions(self) -> None:
-        nq = len(self.model_q.quantities)
+        nq = len(self.compiled.quantities)
         for t in range(self.H):
             moving = self.done[t].Not()
             parity = t % 2 if self.problem.semantics == "kuipers" else 0
@@ -208,11 +208,11 @@ class Compilation:
 
     def _add_state_rules(self, t: int) -> None:
         p = self.problem
-        for rule in self.model_q.rules:
+        for rule in self.compiled.rules:
             active = self.cond_lit(rule.when, t)
             for con in rule.constraints:
                 self._enforce(con, t, [active])
-        for region in self.model_q.forbidden:
+        for region in self.compiled.forbidden:
             self.m.add_bool_or([self.cond_lit(region.when, t).Not()])
         for cond in p.never:
             self.m.add_bool_or([self.cond_lit(cond, t).Not()])
@@ -220,14 +220,14 @@ class Compilation:
             self.m.add_bool_or([self.cond_lit(cond, t)])
 
     def _add_transition_rules(self, t: int) -> None:
-        for rule in self.model_q.transition_rules:
+        for rule in self.compiled.transition_rules:
             active = self.cond_lit(rule.when, t)
             for con in rule.constraints:
                 self._enforce(con, t, [active, self.done[t - 1].Not()])
 
     # --- the quantitative layer -------------------------------------------------------------
     def _add_witnesses(self) -> None:
-        qs = self.model_q.quantities
+        qs = self.compiled.quantities
         self.w = []
         for t in range(self.H + 1):
             row = []
@@ -299,7 +299,7 @@ class Compilation:
     def _numeric(self, con: C.Constraint, t: int, enforce: list) -> None:
         w = self.w[t]
         if isinstance(con, C.Sum | C.Minus):
-            form = linear_form(self.model_q, con)
+            form = linear_form(self.compiled, con)
             expr = sum(c * w[q] for q, c in form.coefs)
             self.m.add(expr <= form.tol).only_enforce_if(enforce)
             self.m.add(expr >= -form.tol).only_enforce_if(enforce)
@@ -310,7 +310,7 @@ class Compilation:
                 for a, b, c in forms:
                     self.m.add(a * w[x] + b * w[y] <= c).only_enforce_if([*enforce, at])
         elif isinstance(con, C.Mult):
-            f = product_form(self.model_q, con)
+            f = product_form(self.compiled, con)
             wx, wy, wz = w[f.x], w[f.y], w[f.z]
             bx = max(abs(wx.proto.domain[0]), abs(wx.proto.domain[-1]))
             by = max(abs(wy.proto.domain[0]), abs(wy.proto.domain[-1]))
@@ -329,7 +329,7 @@ class Compilation:
 
     def qmd_terms(self, kind: str) -> list:
         """Per step before the goal (or only at the horizon when ``closest``): MaxQMD or TotalQMD."""
-        qs = self.model_q.quantities
+        qs = self.compiled.quantities
         steps = [self.H] if self.closest else range(self.H + 1)
         terms = []
         for t in steps:
@@ -360,23 +360,16 @@ class Compilation:
         out = []
         for t in range(self.H):
             lit = self.m.new_bool_var(f"act{t}")
-            for c in self.model_q.controls:
+            for c in self.compiled.controls:
                 self.m.add(self.v[t + 1][c] == self.v[t][c]).only_enforce_if(lit.Not())
             out.append(lit)
         return out
 
 
 def _at_step_zero(con: C.Constraint) -> C.Constraint:
-    """The same constraint with every reference moved to step 0 (its table is step-independent)."""
-    from dataclasses import fields, replace
-
-    changes = {}
-    for f in fields(con):
-        value = getattr(con, f.name)
-        if isinstance(value, tuple) and len(value) == 2 and all(isinstance(v, int) for v in value) and f.name in (
-                "x", "y", "z"):
-            changes[f.name] = (0, value[1])
-    return replace(con, **changes) if changes else con
+    """The same constraint with its quantity references moved to step 0 (its table is step-independent)."""
+    refs = {name: (0, getattr(con, name)[1]) for name in ("x", "y", "z") if hasattr(con, name)}
+    return replace(con, **refs)
 
 
 def _domain(q) -> tuple[int, int]:
