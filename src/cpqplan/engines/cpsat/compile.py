@@ -312,8 +312,8 @@ class Compilation:
         elif isinstance(con, C.Mult):
             f = product_form(self.compiled, con)
             wx, wy, wz = w[f.x], w[f.y], w[f.z]
-            bx = max(abs(wx.proto.domain[0]), abs(wx.proto.domain[-1]))
-            by = max(abs(wy.proto.domain[0]), abs(wy.proto.domain[-1]))
+            qs = self.compiled.quantities
+            bx, by = (max(abs(b) for b in _domain(qs[i])) for i in (f.x, f.y))
             prod = self.m.new_int_var(-bx * by, bx * by, f"prod{t}")
             self.m.add_multiplication_equality(prod, [wx, wy])
             ax, ay = self.m.new_int_var(0, bx, "ax"), self.m.new_int_var(0, by, "ay")
