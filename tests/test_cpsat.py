@@ -192,3 +192,21 @@ def test_function_envelopes_bound_the_witnesses(write_model):
     verdict = cpqplan.validate_plan(problem, cpqplan.Plan(problem.model, plan.states,
                                                           witnesses=[tuple(w) for w in broken]))
     assert verdict.kind == "witness" and "envelope" in verdict.message
+
+
+def test_value_linking_survives_the_presolve_bug():
+    """ortools 9.15 presolve declares this feasible model infeasible when z is linked to its one-hot
+    literals by z == sum(k * b[k]); the engine's link (z == k enforced by b[k]) must stay feasible."""
+    table = ([(9, z) for z in (5, 9, 12, 13, 17)] + [(10, z) for z in (4, 9, 12, 13, 16, 17, 18, 19, 20)]
+             + [(x, z) for x in (11, 12, 13) for z in range(9, 21)] + [(14, 0)] + [(14, z) for z in range(9, 21)])
+    model = cp_model.CpModel()
+    x = model.new_int_var(0, 14, "x")
+    z = model.new_int_var_from_domain(cp_model.Domain.from_values([4, 5, 8]), "z")
+    lits = [model.new_bool_var(f"b{k}") for k in (4, 5, 8)]
+    for k, lit in zip((4, 5, 8), lits, strict=True):
+        model.add(z == k).only_enforce_if(lit)
+    model.add_exactly_one(lits)
+    model.add_allowed_assignments([x, z], table)
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = 1
+    assert solver.Solve(model) == cp_model.OPTIMAL and (solver.Value(x), solver.Value(z)) == (9, 5)

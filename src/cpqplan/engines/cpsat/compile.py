@@ -53,19 +53,27 @@ class Compilation:
         self._lits: dict[tuple, cp_model.IntVar] = {}
         self._true = self.m.new_constant(1)
         nq = len(self.compiled.quantities)
-        self.v = [[self.m.new_int_var(0, len(self.enc.values[x]) - 1, f"v{t}_{x}") for x in range(nq)]
-                  for t in range(horizon + 1)]
-        self.b = [[[self.m.new_bool_var(f"b{t}_{x}_{k}") for k in range(len(self.enc.values[x]))]
-                   for x in range(nq)] for t in range(horizon + 1)]
+        # v[t][x] ranges over the values the reachability layers allow at step t; b[t][x][k] is "v == k"
+        # (the constant false literal for an unreachable value). The link is one half-reified equality
+        # per value: linking by v == sum(k * b[k]) instead triggers an ortools 9.15 presolve bug that
+        # declares feasible models infeasible (tests/corpus/presolve_drops_function_plan.yaml).
+        self.v, self.b = [], []
+        false = self._true.Not()
         for t in range(horizon + 1):
             layer = reach.layer(t) if reach is not None else None
+            vrow, brow = [], []
             for x in range(nq):
-                self.m.add_exactly_one(self.b[t][x])
-                self.m.add(self.v[t][x] == sum(k * lit for k, lit in enumerate(self.b[t][x])))
-                if layer is not None:  # values the relaxation cannot reach at step t
-                    for k, value in enumerate(self.enc.values[x]):
-                        if value not in layer[x]:
-                            self.m.add(self.b[t][x][k] == 0)
+                ks = [k for k, value in enumerate(self.enc.values[x]) if layer is None or value in layer[x]]
+                var = self.m.new_int_var_from_domain(cp_model.Domain.from_values(ks), f"v{t}_{x}")
+                lits = [false] * len(self.enc.values[x])
+                for k in ks:
+                    lits[k] = self.m.new_bool_var(f"b{t}_{x}_{k}")
+                    self.m.add(var == k).only_enforce_if(lits[k])
+                self.m.add_exactly_one([lits[k] for k in ks])
+                vrow.append(var)
+                brow.append(lits)
+            self.v.append(vrow)
+            self.b.append(brow)
         self.done: list[cp_model.IntVar] = []
         self.reached: list[cp_model.IntVar] = []
         self.w: list[list[cp_model.IntVar]] | None = None
