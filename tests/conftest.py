@@ -40,3 +40,22 @@ scenarios:
 def wall_model(write_model) -> Path:
     """A model whose goal lies behind a forbidden landmark: no plan exists, at any horizon."""
     return write_model(WALL, "wall.yaml")
+
+
+STUCK_TANK = """
+name: tank
+quantities:
+  level: {landmarks: [zero: 0, top: 10], unit: cm}
+  inflow: {landmarks: [zero: 0, inf], unit: cm/s}
+rules:
+  - name: fill
+    constraints: ["deriv(level, inflow)"]
+scenarios:
+  s: {initial: {level: zero/inc, inflow: zero/std}, goal: {level: top}}
+"""
+
+
+@pytest.fixture
+def stuck_tank(write_model) -> Path:
+    """A model whose initial state breaks its one rule: the level rises with no inflow."""
+    return write_model(STUCK_TANK, "tank.yaml")

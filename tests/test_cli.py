@@ -109,18 +109,8 @@ def test_model_errors_exit_3_and_write_nothing(write_model, tmp_path):
     assert result.exit_code == 3 and "malformed YAML" in result.output
 
 
-def test_inconsistent_initial_state_exits_4(write_model):
-    path = write_model("""
-        name: tank
-        quantities:
-          level: {landmarks: [zero: 0, top: 10], unit: cm}
-          inflow: {landmarks: [zero: 0, inf], unit: cm/s}
-        rules:
-          - name: fill
-            constraints: ["deriv(level, inflow)"]
-        scenarios:
-          s: {initial: {level: zero/inc, inflow: zero/std}, goal: {level: top}}
-        """)
+def test_inconsistent_initial_state_exits_4(stuck_tank):
+    path = stuck_tank
     result = run("plan", str(path))
     assert result.exit_code == 4
     assert "breaks rule 'fill': deriv(level, inflow)" in " ".join(result.output.split())

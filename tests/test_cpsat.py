@@ -100,18 +100,8 @@ def test_unreachable_goal_is_proven(wall_model):
     assert cpqplan.plan(cpqplan.load_problem(path)).status is Status.UNSOLVABLE_PROVEN
 
 
-def test_inconsistent_initial_state_is_a_problem_error(write_model):
-    path = write_model("""
-        name: tank
-        quantities:
-          level: {landmarks: [zero: 0, top: 10], unit: cm}
-          inflow: {landmarks: [zero: 0, inf], unit: cm/s}
-        rules:
-          - name: fill
-            constraints: ["deriv(level, inflow)"]
-        scenarios:
-          s: {initial: {level: zero/inc, inflow: zero/std}, goal: {level: top}}
-        """)
+def test_inconsistent_initial_state_is_a_problem_error(stuck_tank):
+    path = stuck_tank
     with pytest.raises(cpqplan.ProblemError, match=r"breaks rule 'fill': deriv\(level, inflow\)"):
         cpsat.plan_auto(cpqplan.load_problem(path), options=ONE)
 
