@@ -162,7 +162,8 @@ class _Importer:
                               control=q in controls, discrete=q in discrete)
         return out
 
-    def preconditions(self) -> dict[str, str]:
+    def preconditions(self):
+        """A function from a precondition group's name to its condition text."""
         parts: dict[str, dict[str, list]] = defaultdict(lambda: defaultdict(list))
         for term, where in self.facts["precond"]:
             if len(term.args) < 2:
@@ -203,11 +204,10 @@ class _Importer:
             options += [f"not ({text(g, depth + 1)})" for g in p["neg"]]
             return options[0] if len(options) == 1 else " or ".join(f"({o})" for o in options)
 
-        return {g: text(g) for g in parts} | {"__resolve__": text}  # type: ignore[dict-item]
+        return text
 
     def rules(self) -> tuple[list[Rule], list[Forbidden]]:
-        preconds = self.preconditions()
-        resolve = preconds.pop("__resolve__")
+        resolve = self.preconditions()
         corr: dict[str, list[tuple[str, ...]]] = defaultdict(list)
         for kind in ("correspond", "correspond_sum", "correspond_mult"):
             for term, where in self.facts[kind]:

@@ -16,20 +16,22 @@ from .spec import Model, Value
 MERGED_BY_NAME = ("parameters", "quantities", "scenarios")
 
 
-def read_yaml(path: Path) -> dict[str, Any]:
+def read_yaml(path: Path, source: str | None = None) -> dict[str, Any]:
+    """The YAML mapping in ``path``; errors name the file as ``source`` (default: the path as given)."""
+    source = source or str(path)
     try:
         text = path.read_text()
     except OSError as exc:
-        raise ModelError(f"cannot read the file: {exc.strerror}", source=str(path)) from exc
+        raise ModelError(f"cannot read the file: {exc.strerror}", source=source) from exc
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
         reason = getattr(exc, "problem", None) or str(exc)
-        raise ModelError(f"malformed YAML: {reason}", source=str(path), field=where) from exc
+        raise ModelError(f"malformed YAML: {reason}", source=source, field=where) from exc
     if not isinstance(data, dict):
-        raise ModelError("a model file must be a YAML mapping (name:, quantities:, rules:, ...)", source=str(path))
+        raise ModelError("a model file must be a YAML mapping (name:, quantities:, rules:, ...)", source=source)
     return data
 
 
@@ -52,22 +54,27 @@ def _merge(base: dict[str, Any], child: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def load_raw(path: Path, _chain: tuple[Path, ...] = ()) -> dict[str, Any]:
-    """The YAML mapping with every ``extends`` resolved (paths relative to the including file)."""
-    path = path.resolve()
-    if path in _chain:
-        raise ModelError("extends forms a cycle: " + " -> ".join(p.name for p in (*_chain, path)),
-                         source=str(path))
-    data = read_yaml(path)
+def load_raw(path: Path, source: str | None = None, _chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """The YAML mapping with every ``extends`` resolved (paths relative to the including file).
+
+    ``source`` is how messages name the file (default: the path as given); an extended file is named
+    by its path relative to that.
+    """
+    source = source or str(path)
+    resolved = path.resolve()
+    if resolved in _chain:
+        raise ModelError("extends forms a cycle: " + " -> ".join(p.name for p in (*_chain, resolved)),
+                         source=source)
+    data = read_yaml(path, source)
     parent = data.pop("extends", None)
     if parent is None:
         return data
     if not isinstance(parent, str):
-        raise ModelError("extends must be a path to a model file", source=str(path), field="extends")
-    base_path = (path.parent / parent)
+        raise ModelError("extends must be a path to a model file", source=source, field="extends")
+    base_path = path.parent / parent
     if not base_path.exists():
-        raise ModelError(f"the model it extends does not exist: {parent}", source=str(path), field="extends")
-    return _merge(load_raw(base_path, (*_chain, path)), data)
+        raise ModelError(f"the model it extends does not exist: {parent}", source=source, field="extends")
+    return _merge(load_raw(base_path, str(Path(source).parent / parent), (*_chain, resolved)), data)
 
 
 def validation_details(exc: ValidationError) -> list[str]:
@@ -90,13 +97,7 @@ def spec_from_dict(data: Mapping[str, Any], source: str | None = None) -> Model:
 def load_spec(path: str | Path, source: str | None = None) -> Model:
     path = Path(path)
     source = source or str(path)
-    try:
-        return spec_from_dict(load_raw(path), source=source)
-    except ModelError as exc:
-        if exc.source and exc.source != source and Path(exc.source).resolve() == path.resolve():
-            exc.source = source
-            exc.args = (exc.message(),)
-        raise
+    return spec_from_dict(load_raw(path, source), source=source)
 
 
 def load_model(path: str | Path, overrides: Mapping[str, Value] | None = None) -> CompiledModel:

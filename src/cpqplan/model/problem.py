@@ -18,7 +18,7 @@ from .compiled import CompiledModel, compile_model
 from .loader import load_spec
 from .quantity import Quantity
 from .spec import Model as ModelSpec
-from .spec import Options, PathConstraints, Scenario, Value
+from .spec import Scenario, Value
 
 Semantics = Literal["bratko", "kuipers"]
 ALL_DIRS = frozenset({-1, 0, 1})
@@ -192,5 +192,3 @@ def _scenario_from_file(path: Path) -> Scenario:
         raise ProblemError("the problem file does not follow the schema", source=str(path),
                            details=validation_details(exc)) from exc
 
-
-__all__ = ["Options", "PathConstraints", "Problem", "ValueSet", "build_problem", "load_problem", "parse_value"]

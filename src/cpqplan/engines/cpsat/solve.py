@@ -20,7 +20,6 @@ from ...errors import ProblemError
 from ...model.problem import Problem
 from ...plan import Plan
 from ...status import Status
-from ..explicit.heuristics import qmd
 from ..explicit.planner import PlanResult
 from ..explicit.states import StateSpace
 from .compile import Compilation, Objective, TransitionEncoding
@@ -159,24 +158,14 @@ def _hint(comp: Compilation, solver: cp_model.CpSolver) -> None:
                 comp.m.add_hint(var, solver.Value(var))
 
 
-def lower_bound(problem: Problem, encoding: Encoding) -> int:
-    """A proven lower bound on the plan length: the smallest MaxQMD over the possible initial values."""
-    qs = problem.model.quantities
-    bound = 0
-    for x, goal in problem.goal.items():
-        allowed = problem.initial.get(x)
-        start = [v for v in encoding.values[x] if allowed is None or allowed.contains(*v)]
-        bound = max(bound, min((qmd(q, d, goal, qs[x]) for q, d in start), default=0))
-    return bound
-
-
 def plan_auto(problem: Problem, *, max_horizon: int = 64, growth: Literal["linear", "geometric"] = "geometric",
               start: int | None = None, objective: Objective = DEFAULT_OBJECTIVE, options: SolverOptions | None = None
               ) -> PlanResult:
     """Grow the horizon until a plan is found or ``max_horizon`` is passed.
 
-    The first horizon is ``start``, by default the MaxQMD lower bound of the initial state (no plan
-    can be shorter), so no solve is spent on horizons that cannot hold a plan.
+    The first horizon is ``start``, by default the reachability bound (no plan can be shorter; it is
+    never below the initial state's MaxQMD, since a layer grows by one table step), so no solve is
+    spent on horizons that cannot hold a plan.
     """
     opts = options or SolverOptions()
     began = time.perf_counter()
@@ -185,7 +174,7 @@ def plan_auto(problem: Problem, *, max_horizon: int = 64, growth: Literal["linea
     tried: list[dict[str, Any]] = []
     if start is None:
         first = reach.first_goal_layer(max_horizon)
-        start = max(lower_bound(problem, encoding), first if first is not None else max_horizon)
+        start = first if first is not None else max_horizon
     horizon = min(max_horizon, max(start, 0))
     while True:
         left = None if opts.timeout is None else opts.timeout - (time.perf_counter() - began)
