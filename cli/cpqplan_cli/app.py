@@ -169,7 +169,7 @@ def plan_cmd(
     horizon: Annotated[str | None, typer.Option(
         help="Plan length bound in transitions, or 'auto' (cpsat: grow the horizon; default: the scenario's, "
              "else auto).")] = None,
-    max_horizon: Annotated[int, typer.Option(min=0, help="Largest horizon 'auto' tries.")] = 64,
+    max_horizon: Annotated[int, typer.Option(min=0, help="Largest horizon 'auto' tries.")] = 256,
     growth: Annotated[str, typer.Option(help="How 'auto' grows the horizon: geometric (doubling) or linear.")
                       ] = "geometric",
     heuristic: Annotated[HeuristicChoice, typer.Option(
@@ -317,6 +317,10 @@ def validate_cmd(
     raise typer.Exit(0 if verdict.valid else INVALID_PLAN_EXIT)
 
 
+def _cell(value: object) -> str:
+    return "-" if value is None else str(value)
+
+
 @app.command("sweep")
 def sweep_cmd(
     model: ModelArg,
@@ -368,8 +372,7 @@ def sweep_cmd(
         table.add_column(col)
     for r in rows:
         table.add_row(*r.config.values(), str(r.horizon), r.status + (f" ({r.error})" if r.error else ""),
-                      str(r.length if r.length is not None else "-"), f"{r.seconds:.3f}", str(r.branches or "-"),
-                      str(r.conflicts or "-"), str(r.expanded or "-"))
+                      _cell(r.length), f"{r.seconds:.3f}", _cell(r.branches), _cell(r.conflicts), _cell(r.expanded))
     console.print(table)
 
 

@@ -17,7 +17,7 @@ Engine = Literal["cpsat", "astar", "bfs"]
 
 
 def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal["auto"] | None = None,
-          max_horizon: int = 64, growth: Literal["linear", "geometric"] = "geometric",
+          max_horizon: int = 256, growth: Literal["linear", "geometric"] = "geometric",
           heuristic: str = "max", qmd: Literal["none", "max", "total"] = "none", min_actions: bool = False,
           closest: bool = False, workers: int | None = None, seed: int = 0, timeout: float | None = None,
           max_expansions: int | None = None, max_memory_mb: float | None = None, verbose: bool = False,

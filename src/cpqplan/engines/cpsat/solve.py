@@ -158,7 +158,7 @@ def _hint(comp: Compilation, solver: cp_model.CpSolver) -> None:
                 comp.m.add_hint(var, solver.Value(var))
 
 
-def plan_auto(problem: Problem, *, max_horizon: int = 64, growth: Literal["linear", "geometric"] = "geometric",
+def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["linear", "geometric"] = "geometric",
               start: int | None = None, objective: Objective = DEFAULT_OBJECTIVE, options: SolverOptions | None = None
               ) -> PlanResult:
     """Grow the horizon until a plan is found or ``max_horizon`` is passed.
