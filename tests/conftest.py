@@ -9,6 +9,10 @@ ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"
 
 
+# The small classic models every engine test runs on; the Negotiator has its own tests (test_negotiator.py).
+CLASSIC_MODELS = ("ball", "bathtub", "heater", "two_tanks")
+
+
 @pytest.fixture
 def write_model(tmp_path: Path):
     """Write a YAML model (dedented) into tmp_path and return its path."""

@@ -8,6 +8,7 @@ import pytest
 from ortools.sat.python import cp_model
 
 import cpqplan
+from conftest import CLASSIC_MODELS
 from cpqplan import Status
 from cpqplan.engines import cpsat
 from cpqplan.engines.cpsat.reach import Reachability
@@ -15,7 +16,7 @@ from cpqplan.generators import tanks
 
 ONE = cpsat.SolverOptions(workers=1)
 CASES = [(name, scenario, semantics)
-         for name, path in cpqplan.shipped_models().items()
+         for name, path in cpqplan.shipped_models().items() if name in CLASSIC_MODELS
          for scenario in cpqplan.load_spec(path).scenarios
          for semantics in ("bratko", "kuipers")]
 

@@ -198,3 +198,45 @@ def test_goal_on_infinite_landmark(write_model):
     path = write_model(TANK.replace("goal: {level: top}", "goal: {level: inf}"))
     with pytest.raises(ProblemError, match="no reachable magnitude"):
         cpqplan.load_problem(path, "up")
+
+
+NAMED = """
+name: named
+conditions:
+  beyond_b: x > b
+  fast_beyond: beyond_b and dir(x) = inc
+%s
+quantities:
+  v: {landmarks: [minf, zero: 0, inf], unit: m/s, control: true}
+  x: {landmarks: [a: 0, b: 10, c: 20], unit: m}
+rules:
+  - {name: move, constraints: ["deriv(x, v)"]}
+  - name: no_turning_back
+    transition: true
+    when: prev.fast_beyond
+    constraints: [{require: "next.beyond_b"}]
+scenarios:
+  go: {initial: {x: a/std, v: zero/std}, goal: {x: c}}
+"""
+
+
+def test_named_conditions_expand_in_state_and_transition_rules(write_model):
+    model = cpqplan.load_model(write_model(NAMED % ""))
+    cond = model.condition("fast_beyond")
+    b = model.quantity("x").landmark_index("b")
+    assert cond.holds(lambda step, q: (2 * b + 1, 1) if q == 1 else (0, 0))
+    assert not cond.holds(lambda step, q: (2 * b + 1, 0) if q == 1 else (0, 0))
+    assert model.transition_rules[0].when.refs() == frozenset({(-1, 1)})  # prev.fast_beyond reads prev.x
+
+
+@pytest.mark.parametrize("extra,field,reason", [
+    ("  loop: loop or x = a", "conditions.loop", "cycle"),
+    ("  bad: y > b", "conditions.bad", "unknown quantity 'y'"),
+    ("  worse: y", "conditions.worse", "unknown quantity or named condition 'y'"),
+    ("  x: x > b", "conditions.x", "share a quantity's name"),
+    ("  odd: prev.x > b", "conditions.odd", "bare quantities"),
+])
+def test_named_condition_errors_name_the_field(write_model, extra, field, reason):
+    with pytest.raises(ModelError) as err:
+        cpqplan.load_model(write_model(NAMED % extra))
+    assert any(field in d and reason in d for d in err.value.details), err.value.details

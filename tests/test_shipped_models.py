@@ -17,11 +17,12 @@ from pathlib import Path
 import pytest
 
 import cpqplan
+from conftest import CLASSIC_MODELS
 from cpqplan import Status
 from cpqplan.model.loader import load_spec
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
-SHIPPED = ("ball", "bathtub", "heater", "two_tanks")
+SHIPPED = CLASSIC_MODELS
 FAST = 0.5  # seconds; every run below measured at 1-25 ms
 
 
@@ -270,7 +271,7 @@ def test_heater_needs_the_control_to_reach_comfort():
 
 # --- the models themselves -------------------------------------------------------------------------------
 def test_every_shipped_model_and_scenario_is_pinned():
-    assert set(cpqplan.shipped_models()) == set(SHIPPED)
+    assert set(cpqplan.shipped_models()) == set(SHIPPED) | {"negotiator_step"}  # pinned in test_negotiator.py
     for name in SHIPPED:
         spec = load_spec(MODELS / f"{name}.yaml")
         assert spec.doc and spec.default_scenario in spec.scenarios

@@ -417,6 +417,15 @@ def generate_cmd(
     console.print(f"wrote {out}", highlight=False)
 
 
+def _register_subcommands() -> None:
+    from .experiment import experiment_app
+
+    app.add_typer(experiment_app, name="experiment")
+
+
+_register_subcommands()
+
+
 def main() -> None:
     try:
         app()

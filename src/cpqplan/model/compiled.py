@@ -52,14 +52,19 @@ class CompiledModel:
     def condition(self, text: str, *, transition: bool = False, field_path: str = "condition") -> conditions.Condition:
         """Compile a condition against this model (ProblemError-free: raises ModelError on bad text)."""
         try:
-            return conditions.parse(text, _Resolver(self.quantities, self.index), transition=transition)
+            return conditions.parse(text, _Resolver(self.quantities, self.index, self.spec.conditions),
+                                    transition=transition)
         except ValueError as exc:
             raise ModelError(str(exc), source=self.source, field=field_path) from exc
 
 
 class _Resolver(conditions.Resolver):
-    def __init__(self, quantities: tuple[Quantity, ...], index: Mapping[str, int]) -> None:
-        self.quantities, self.index = quantities, index
+    def __init__(self, quantities: tuple[Quantity, ...], index: Mapping[str, int],
+                 definitions: Mapping[str, str]) -> None:
+        self.quantities, self.index, self.definitions = quantities, index, definitions
+
+    def definition(self, name: str) -> str | None:
+        return self.definitions.get(name)
 
     def quantity(self, name: str) -> tuple[int, int]:
         if name not in self.index:
@@ -116,7 +121,15 @@ def compile_model(spec: ModelSpec, overrides: Mapping[str, Value] | None = None,
     params = evaluate_parameters(spec, overrides or {}, problems, source)
     quantities, si = _compile_quantities(spec, params, problems)
     index = {q.name: q.index for q in quantities}
-    resolver = _Resolver(quantities, index)
+    resolver = _Resolver(quantities, index, spec.conditions)
+    for name in spec.conditions:
+        if name in index:
+            problems.add(f"conditions.{name}", "a named condition may not share a quantity's name")
+        else:
+            try:
+                conditions.parse(name, resolver)
+            except ValueError as exc:
+                problems.add(f"conditions.{name}", str(exc))
     rules, trules = [], []
     names_seen: set[str] = set()
     for i, rule in enumerate(spec.rules):

@@ -3,8 +3,10 @@
 Syntax (see docs/semantics.md):  ``true``, ``false``, ``x in [la, lb)``, ``x = lk``, ``x != lk``,
 ``x < lk`` (also ``<=``, ``>``, ``>=``), ``dir(x) in {inc, std}``, ``dir(x) = dec``, combined with
 ``and``, ``or``, ``not`` and parentheses. In transition rules a quantity is written ``prev.x`` or
-``next.x``. Every magnitude atom compiles to a range of magnitude indices, every direction atom to a
-set of directions, so evaluation is integer comparisons only.
+``next.x``. A bare name that is not a quantity refers to one of the model's named conditions
+(``prev.name`` in a transition rule evaluates it on the previous state). Every magnitude atom
+compiles to a range of magnitude indices, every direction atom to a set of directions, so
+evaluation is integer comparisons only.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 from functools import cache
 
 from lark import Lark, Token, Transformer, UnexpectedInput
+from lark.exceptions import VisitError
 
 GRAMMAR = r"""
 ?start: disj
@@ -28,6 +31,7 @@ GRAMMAR = r"""
      | ref CMP lm -> mag_cmp
      | "dir" "(" ref ")" "in" "{" DIRNAME ("," DIRNAME)* "}" -> dir_in
      | "dir" "(" ref ")" DIRCMP DIRNAME -> dir_cmp
+     | ref -> named
 ref: (SEL ".")? NAME
 lm: NAME | SIGNED_NUMBER
 SEL.2: "prev" | "next"
@@ -177,6 +181,10 @@ class Resolver:
     def landmark(self, qty: int, name: str) -> int:
         raise NotImplementedError
 
+    def definition(self, name: str) -> str | None:
+        """The text of the named condition ``name``, or None."""
+        return None
+
 
 @cache
 def _parser() -> Lark:
@@ -203,10 +211,13 @@ def parse(text: str, resolver: Resolver, *, transition: bool = False) -> Conditi
 
 
 class _Compiler(Transformer):
-    def __init__(self, resolver: Resolver, transition: bool) -> None:
+    def __init__(self, resolver: Resolver, transition: bool, step: int | None = None,
+                 using: tuple[str, ...] = ()) -> None:
         super().__init__()
         self.resolver = resolver
         self.transition = transition
+        self.step = step  # inside a named condition: the state its bare names refer to
+        self.using = using  # named conditions being expanded (to report cycles)
 
     def true(self, _):
         return Const(True)
@@ -230,6 +241,10 @@ class _Compiler(Transformer):
         return And(tuple(items))
 
     def ref(self, items):
+        if self.step is not None:
+            if len(items) == 2:
+                raise ValueError(f"a named condition names bare quantities, not '{items[0]}.{items[1]}'")
+            return (self.step, str(items[0]))
         if len(items) == 2:
             if not self.transition:
                 raise ValueError(f"'{items[0]}.{items[1]}' is only allowed in a transition rule")
@@ -239,14 +254,38 @@ class _Compiler(Transformer):
             if self.transition:
                 raise ValueError(f"write prev.{items[0]} or next.{items[0]} in a transition rule")
             step, name = 0, str(items[0])
+        return (step, name)
+
+    def _quantity(self, ref: tuple[int, str]) -> tuple[int, int, int]:
+        step, name = ref
         index, count = self.resolver.quantity(name)
         return (step, index, count)
+
+    def named(self, items):
+        step, name = items[0]
+        text = self.resolver.definition(name)
+        if text is None:
+            try:
+                self.resolver.quantity(name)
+            except ValueError:
+                raise ValueError(f"unknown quantity or named condition {name!r}") from None
+            raise ValueError(f"{name!r} is a quantity, not a condition (compare it to a landmark)")
+        if name in self.using:
+            raise ValueError("named conditions form a cycle: " + " -> ".join((*self.using, name)))
+        try:
+            tree = _parser().parse(text)
+        except UnexpectedInput as exc:
+            raise ConditionSyntaxError(f"cannot parse condition {name} = {text!r} at column {exc.column}") from exc
+        try:
+            return _Compiler(self.resolver, False, step, (*self.using, name)).transform(tree)
+        except VisitError as exc:  # report the inner reason, not lark's wrapper
+            raise exc.orig_exc from None
 
     def lm(self, items):
         return str(items[0])
 
     def mag_range(self, items):
-        (step, qty, _), open_, lo, hi, close = items
+        (step, qty, _), open_, lo, hi, close = self._quantity(items[0]), *items[1:]
         klo, khi = self.resolver.landmark(qty, lo), self.resolver.landmark(qty, hi)
         qlo = 2 * klo + (1 if open_ else 0)
         qhi = 2 * khi - (1 if close else 0)
@@ -255,7 +294,7 @@ class _Compiler(Transformer):
         return MagIn(step, qty, qlo, qhi)
 
     def mag_cmp(self, items):
-        (step, qty, count), op, name = items
+        (step, qty, count), op, name = self._quantity(items[0]), *items[1:]
         k, top = 2 * self.resolver.landmark(qty, name), 2 * count - 2
         ranges = {"=": (k, k), "<": (0, k - 1), "<=": (0, k), ">": (k + 1, top), ">=": (k, top)}
         if str(op) == "!=":
@@ -264,11 +303,11 @@ class _Compiler(Transformer):
         return MagIn(step, qty, lo, hi) if lo <= hi else Const(False)
 
     def dir_in(self, items):
-        (step, qty, _), *names = items
+        (step, qty, _), names = self._quantity(items[0]), items[1:]
         return DirIn(step, qty, frozenset(DIRECTIONS[str(n)] for n in names))
 
     def dir_cmp(self, items):
-        (step, qty, _), op, name = items
+        (step, qty, _), op, name = self._quantity(items[0]), *items[1:]
         dirs = frozenset({DIRECTIONS[str(name)]})
         if isinstance(op, Token) and str(op) == "!=":
             dirs = frozenset(DIRECTIONS.values()) - dirs

@@ -13,7 +13,7 @@ from ..errors import ModelError
 from .compiled import CompiledModel, compile_model
 from .spec import Model, Value
 
-MERGED_BY_NAME = ("parameters", "quantities", "scenarios")
+MERGED_BY_NAME = ("parameters", "quantities", "conditions", "scenarios")
 
 
 def read_yaml(path: Path, source: str | None = None) -> dict[str, Any]:

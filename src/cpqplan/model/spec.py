@@ -277,6 +277,7 @@ class Model(_Record):
     doc: str = ""
     parameters: dict[str, Parameter] = Field(default_factory=dict)
     quantities: dict[str, Quantity] = Field(default_factory=dict)
+    conditions: dict[str, str] = Field(default_factory=dict)
     rules: list[Rule] = Field(default_factory=list)
     forbidden: list[Forbidden] = Field(default_factory=list)
     scenarios: dict[str, Scenario] = Field(default_factory=dict)
@@ -301,6 +302,8 @@ class Model(_Record):
             out["doc"] = self.doc
         out["parameters"] = {k: p.model_dump() for k, p in self.parameters.items()}
         out["quantities"] = {k: q.model_dump() for k, q in self.quantities.items()}
+        if self.conditions:
+            out["conditions"] = dict(self.conditions)
         out["rules"] = [r.model_dump() for r in self.rules]
         if self.forbidden:
             out["forbidden"] = [f.model_dump(exclude_defaults=True) for f in self.forbidden]

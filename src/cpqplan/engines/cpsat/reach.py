@@ -8,6 +8,11 @@ without mutexes it never loses a real plan, so
 1. every value outside its layer can be fixed false in the CP-SAT model (a much smaller model),
 2. the first layer holding the goal's values is a proven lower bound on the plan length, and
 3. once the layers stop changing without holding the goal, no horizon has a plan (UNSOLVABLE_PROVEN).
+
+For a fixed horizon H, ``window(H)`` also runs the layers backwards from the goal: the state at step
+t either is the goal state (copied to the end by the latch) or has a successor in step t+1's window,
+so a value that can neither satisfy the goal nor reach step t+1's window is dropped. The goal's
+values must be met by step H, so this is sound for every plan of length <= H.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ class Reachability:
         doms = self.space.initial_domains()
         self.layers: list[Layer] = []
         self.fixpoint: int | None = None  # first t with layer t+1 == layer t
+        self._windows: dict[int, list[Layer]] = {}
         if self.space.propagate(doms, None, self.space.state_items) is not None:
             self.layers.append([set(d) for d in doms])
 
@@ -57,6 +63,39 @@ class Reachability:
         if self.fixpoint is None and layer == last and (self.problem.semantics == "bratko" or self._stable(layer)):
             self.fixpoint = t
         self.layers.append(layer)
+
+    def window(self, horizon: int) -> list[Layer]:
+        """Per step 0..horizon, the values of a plan of length <= horizon (forward layers, then backward)."""
+        if horizon not in self._windows:
+            self._windows[horizon] = self._backward(horizon)
+        return self._windows[horizon]
+
+    def window_possible(self, horizon: int) -> bool:
+        """False when the backward pass empties a step: no plan of length <= horizon."""
+        return all(all(d) for d in self.window(horizon))
+
+    def _backward(self, horizon: int) -> list[Layer]:
+        p, qs = self.problem, self.problem.model.quantities
+        window = [[set(d) for d in self.layer(t)] for t in range(horizon + 1)]
+
+        def goal_values(t: int) -> list[list[Value]]:
+            doms = [sorted(v for v in d if x not in p.goal or p.goal[x].contains(*v)) for x, d in enumerate(window[t])]
+            return doms if self.space.propagate(doms, None, self.space.state_items) is not None else [[] for _ in qs]
+
+        last = goal_values(horizon)
+        window[horizon] = [set(d) for d in last]
+        for t in range(horizon - 1, -1, -1):
+            ahead = window[t + 1]
+            goal = goal_values(t)
+            doms = []
+            for x, (q, values) in enumerate(zip(qs, window[t], strict=True)):
+                keep = set(goal[x]) | {v for v in values if any(
+                    w in ahead[x] for w in transitions.successors(v, q.top, p.semantics, t, q.discrete))}
+                doms.append(sorted(keep))
+            if self.space.propagate(doms, None, self.space.state_items) is None:
+                doms = [[] for _ in qs]
+            window[t] = [set(d) for d in doms]
+        return window
 
     def _stable(self, layer: Layer) -> bool:
         """Under kuipers the tables alternate: a fixpoint needs two equal layers in a row."""

@@ -78,7 +78,7 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
     opts = options or SolverOptions()
     start = time.perf_counter()
     reach = reach or Reachability(problem)
-    if not objective.closest and reach.first_goal_layer(horizon) is None:
+    if not objective.closest and (reach.first_goal_layer(horizon) is None or not reach.window_possible(horizon)):
         check_initial(problem, encoding=encoding)
         proven = reach.unreachable(horizon)
         return PlanResult(Status.UNSOLVABLE_PROVEN if proven else Status.UNSOLVABLE_INCOMPLETELY, None, "cpsat",

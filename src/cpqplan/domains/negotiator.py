@@ -1,0 +1,81 @@
+"""The Negotiator step-climbing model (models/negotiator_step.yaml): which approach a plan takes.
+
+The classification reads only the plan's states — where the axle, the flipper tip and the base end
+are — never the parameters it was planned with, so it can check that the planner *deduced* the
+approach (docs/models/negotiator.md, "Approaches").
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from ..model.conditions import Condition
+from ..plan import Plan
+
+MODEL = "negotiator_step"
+
+# The same region names as the model's conditions, as conditions over one state.
+_AXLE_OVER_TOP = "pos_x > xs"
+_END_OVER_TOP = "pos_bx > bxs"
+_FALL_PREVENTION = "pos_fy = fh and pos_fx > fxs and pos_x > xs and pos_y > h and pos_bx < bxs"
+_ON_FLIPPERS = "pos_fy = fy0 and pos_y > y0 and pos_by > by0"
+_MOVING = "v != zero"
+_TURNING = "hd > fwd and hd < rev"
+
+
+@dataclass(frozen=True)
+class Classification:
+    """What a plan does, in the paper's terms."""
+
+    approach: int | None  # 1: front first over the edge; 2: base end first, after standing on the flippers
+    # the flipper tip rests on the top while the raised axle is over it, before the base end crosses
+    fall_prevention: bool
+    initial_turn: bool  # the robot turns in place before it first drives
+    stands_on_flippers: bool  # the base end is lifted while the robot stands on its flipper tips
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @property
+    def label(self) -> str:
+        if self.approach is None:
+            return "no climb"
+        extras = [name for name, on in (("fall prevention", self.fall_prevention),
+                                        ("initial turn", self.initial_turn)) if on]
+        return f"Approach {self.approach}" + (f" ({', '.join(extras)})" if extras else "")
+
+
+def classify(plan: Plan | None) -> Classification:
+    """The approach ``plan`` takes; ``None`` (no plan) gives approach None."""
+    if plan is None:
+        return Classification(None, False, False, False)
+    model = plan.model
+    if model.name != MODEL:
+        raise ValueError(f"classify reads plans of the {MODEL} model, not {model.name!r}")
+    conds = {text: model.condition(text) for text in
+             (_AXLE_OVER_TOP, _END_OVER_TOP, _FALL_PREVENTION, _ON_FLIPPERS, _MOVING, _TURNING)}
+
+    def first(text: str) -> int | None:
+        return next((i for i in range(len(plan.states)) if _holds(conds[text], plan, i)), None)
+
+    axle, end = first(_AXLE_OVER_TOP), first(_END_OVER_TOP)
+    if axle is None and end is None:
+        approach = None
+    elif end is None or (axle is not None and axle < end):
+        approach = 1
+    else:
+        approach = 2
+    moving, turning = first(_MOVING), first(_TURNING)
+    prevention = first(_FALL_PREVENTION)
+    return Classification(
+        approach=approach,
+        fall_prevention=prevention is not None and (end is None or prevention < end),
+        initial_turn=turning is not None and (moving is None or turning < moving),
+        stands_on_flippers=first(_ON_FLIPPERS) is not None,
+    )
+
+
+def _holds(cond: Condition, plan: Plan, i: int) -> bool:
+    state = plan.states[i]
+    return cond.holds(lambda step, q: state[q])

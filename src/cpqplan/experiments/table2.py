@@ -1,0 +1,123 @@
+"""The seed paper's Table 2 reproduced: which plan each configuration of the Negotiator gets.
+
+One row per configuration (numeric layer on or off, step height, start heading), planned by CP-SAT
+with the shortest plan first and the fewest actions as the tie-break, each plan checked by the
+independent validator and read back by ``domains.negotiator.classify``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..domains.negotiator import Classification, classify
+from ..model.problem import load_problem
+from ..plan import Plan
+from ..shipped import shipped_model
+from ..solve import solve
+from ..validate import validate_plan
+
+
+@dataclass(frozen=True)
+class Configuration:
+    quantitative: bool
+    step_height: str | None  # None: qualitative only, the height has no numeric value
+    start: str  # the model's scenario: forward or reverse
+    paper: str  # the paper's plan for this row
+
+    @property
+    def name(self) -> str:
+        height = self.step_height.replace(" ", "") if self.step_height else "any"
+        return f"{'quant' if self.quantitative else 'qual'}-{height}-{self.start}"
+
+
+# The rows of the paper's Table 2 and what it reports for each.
+CONFIGURATIONS: tuple[Configuration, ...] = (
+    Configuration(False, None, "forward", "Approach 1, no fall prevention"),
+    Configuration(False, None, "reverse", "Approach 1, no fall prevention, initial turn"),
+    Configuration(True, "20 cm", "forward", "Approach 1 with fall prevention"),
+    Configuration(True, "20 cm", "reverse", "Approach 1 with fall prevention, initial turn"),
+    Configuration(True, "50 cm", "forward", "Approach 2"),
+    Configuration(True, "100 cm", "forward", "no plan"),
+)
+
+
+def expected(config: Configuration) -> Classification:
+    """The paper's outcome for a row, as the classification a plan must have."""
+    approach = None if config.paper == "no plan" else 2 if "Approach 2" in config.paper else 1
+    return Classification(approach, "with fall prevention" in config.paper, "initial turn" in config.paper,
+                          approach == 2)
+
+
+@dataclass
+class Row:
+    config: Configuration
+    status: str
+    length: int | None
+    seconds: float
+    classification: Classification
+    valid: bool | None
+    actions: list[dict[str, Any]] = field(default_factory=list)
+    plan: Plan | None = None
+
+    @property
+    def agrees(self) -> bool:
+        want, got = expected(self.config), self.classification
+        if want.approach != got.approach:
+            return False
+        if want.approach == 1:
+            return (want.fall_prevention, want.initial_turn) == (got.fall_prevention, got.initial_turn)
+        return True
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"configuration": self.config.name, "quantitative": self.config.quantitative,
+                "step_height": self.config.step_height, "start": self.config.start, "paper": self.config.paper,
+                "status": self.status, "length": self.length, "seconds": round(self.seconds, 3),
+                "classification": self.classification.as_dict(), "label": self.classification.label,
+                "agrees": self.agrees, "valid": self.valid, "actions": self.actions}
+
+
+def run_row(config: Configuration, *, model: str | Path | None = None, workers: int = 2,
+            max_horizon: int = 40) -> Row:
+    path = Path(model) if model is not None else shipped_model("negotiator_step")
+    overrides = {"h_step": config.step_height} if config.step_height else {}
+    problem = load_problem(path, config.start, overrides=overrides, quantitative=config.quantitative)
+    began = time.perf_counter()
+    result = solve(problem, engine="cpsat", workers=workers, min_actions=True, max_horizon=max_horizon)
+    seconds = time.perf_counter() - began
+    plan = result.plan
+    actions = [{"number": a.number, "states": [a.start, a.end], **a.controls} for a in plan.actions()] if plan else []
+    return Row(config, result.status.value, plan.length if plan else None, seconds, classify(plan),
+               validate_plan(problem, plan).valid if plan else None, actions, plan)
+
+
+def run_table2(*, model: str | Path | None = None, workers: int = 2, max_horizon: int = 40,
+               configurations: Sequence[Configuration] = CONFIGURATIONS,
+               on_row: Callable[[Row], None] | None = None) -> list[Row]:
+    rows = []
+    for config in configurations:
+        rows.append(run_row(config, model=model, workers=workers, max_horizon=max_horizon))
+        if on_row is not None:
+            on_row(rows[-1])
+    return rows
+
+
+def markdown(rows: Sequence[Row]) -> str:
+    lines = ["| quantitative | step height | start | paper | cpqplan | transitions | CP-SAT s | valid | agrees |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        c = r.config
+        lines.append(f"| {'yes' if c.quantitative else 'no'} | {c.step_height or '-'} | {c.start} | {c.paper} | "
+                     f"{r.classification.label} | {r.length if r.length is not None else '-'} | {r.seconds:.2f} | "
+                     f"{'-' if r.valid is None else 'yes' if r.valid else 'NO'} | {'yes' if r.agrees else 'NO'} |")
+    for r in rows:
+        if not r.actions:
+            continue
+        lines += ["", f"### {r.config.name}: {r.classification.label}", "",
+                  "| action | states | v | hd | theta_f |", "|---|---|---|---|---|"]
+        lines += [f"| {a['number']} | {a['states'][0]}..{a['states'][1]} | {a['v']} | {a['hd']} | {a['theta_f']} |"
+                  for a in r.actions]
+    return "\n".join(lines) + "\n"
