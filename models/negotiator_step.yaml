@@ -224,6 +224,13 @@ forbidden:
   - name: flipper_through_corner
     when: "(pos_fy = fh and pos_fx > fxs and pos_x < xs and pos_y < h) or (pos_x > xs and pos_fx <= fxs and pos_fy < fh)"
 
+costs:
+  - name: weight_on_flipper_tips
+    doc: >
+      carrying the robot's weight on the flipper tips, the axle lifted off the ground, is very unstable
+      (the paper's reason to prefer Approach 1 where both work): each such state costs one more
+    when: pos_fy = fy0 and p_free
+
 scenarios:
   forward:
     doc: facing the step, stationary on the ground, flippers ahead on the ground; end on the step at x_goal, stopped

@@ -201,3 +201,33 @@ def test_value_linking_survives_the_presolve_bug():
     solver = cp_model.CpSolver()
     solver.parameters.num_workers = 1
     assert solver.Solve(model) == cp_model.OPTIMAL and (solver.Value(x), solver.Value(z)) == (9, 5)
+
+
+COSTLY = """
+name: costly
+quantities:
+  x: {landmarks: [a: 0, b: 10, c: 20], unit: m}
+  v: {landmarks: [vmin: -2, zero: 0, vmax: 2], unit: m/s, control: true}
+rules:
+  - {name: move, constraints: ["deriv(x, v)"]}
+costs:
+  - {name: rushing, when: "v = vmax", cost: 3}
+scenarios:
+  go: {initial: {x: a/std, v: zero/std}, goal: {x: c/std}}
+"""
+
+
+def test_state_costs_are_the_primary_objective_of_both_engines(write_model):
+    """Holding v at vmax costs 3 a state, so the cheapest plan keeps v inside (zero, vmax)."""
+    problem = cpqplan.load_problem(write_model(COSTLY))
+    fast = cpqplan.load_problem(write_model(COSTLY.replace("cost: 3", "cost: 1").replace("v = vmax", "false"),
+                                            "free.yaml"))
+    shortest = cpsat.plan_auto(fast, options=ONE)
+    cheapest = cpsat.plan_auto(problem, options=ONE)
+    astar = cpqplan.plan(problem)
+    assert cheapest.status is Status.SOLVED_OPTIMALLY and astar.status is Status.SOLVED_OPTIMALLY
+    costs = [sum(problem.model.state_cost(s) for s in r.plan.states) + r.plan.length for r in (cheapest, astar)]
+    assert costs[0] == costs[1] == cheapest.stats["objective"]["cost"] == astar.stats["objective"]["cost"]
+    assert not any(problem.model.state_cost(s) for s in cheapest.plan.states)
+    assert cheapest.plan.length == shortest.plan.length  # here the cheap route is as short
+    assert cpqplan.plan(problem, search="bfs").status is Status.SOLVED_SATISFICING

@@ -35,6 +35,7 @@ class CompiledModel:
     rules: tuple[C.Rule, ...]
     transition_rules: tuple[C.Rule, ...]
     forbidden: tuple[C.Forbidden, ...]
+    costs: tuple[C.StateCost, ...]
     si_factors: tuple[float, ...]
     index: dict[str, int] = field(default_factory=dict)
 
@@ -45,6 +46,10 @@ class CompiledModel:
     @property
     def controls(self) -> tuple[int, ...]:
         return tuple(q.index for q in self.quantities if q.control)
+
+    def state_cost(self, state: tuple[tuple[int, int], ...]) -> int:
+        """What ``state`` adds to a plan's cost beyond its transition (docs/semantics.md, "State costs")."""
+        return sum(c.cost for c in self.costs if c.when.holds(lambda step, q: state[q]))
 
     def quantity(self, name: str) -> Quantity:
         return self.quantities[self.index[name]]
@@ -156,13 +161,19 @@ def compile_model(spec: ModelSpec, overrides: Mapping[str, Value] | None = None,
             forbidden.append(C.Forbidden(region.name, conditions.parse(region.when, resolver)))
         except ValueError as exc:
             problems.add(f"forbidden[{i}]({region.name}).when", str(exc))
+    costs = []
+    for i, item in enumerate(spec.costs):
+        try:
+            costs.append(C.StateCost(item.name, conditions.parse(item.when, resolver), item.cost))
+        except ValueError as exc:
+            problems.add(f"costs[{i}]({item.name}).when", str(exc))
     if spec.default_scenario and spec.default_scenario not in spec.scenarios:
         problems.add("default_scenario", f"no scenario named {spec.default_scenario!r}")
     if problems.items:
         raise ModelError(f"{len(problems.items)} problem(s) in model {spec.name!r}", source=source,
                          details=problems.items)
     return CompiledModel(spec, source, params, quantities, tuple(rules), tuple(trules), tuple(forbidden),
-                         si, index)
+                         tuple(costs), si, index)
 
 
 def _compile_quantities(spec: ModelSpec, params: dict[str, pint.Quantity],

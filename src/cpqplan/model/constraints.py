@@ -157,3 +157,10 @@ class Rule:
 class Forbidden:
     name: str
     when: Condition
+
+
+@dataclass(frozen=True)
+class StateCost:
+    name: str
+    when: Condition
+    cost: int

@@ -41,7 +41,7 @@ def _merge(base: dict[str, Any], child: dict[str, Any]) -> dict[str, Any]:
     for key, value in child.items():
         if key in MERGED_BY_NAME and isinstance(base.get(key), dict) and isinstance(value, dict):
             out[key] = {**base[key], **value}
-        elif key in ("rules", "forbidden") and isinstance(base.get(key), list) and isinstance(value, list):
+        elif key in ("rules", "forbidden", "costs") and isinstance(base.get(key), list) and isinstance(value, list):
             merged = {r.get("name"): r for r in base[key] if isinstance(r, dict)}
             for r in value:
                 merged[r.get("name") if isinstance(r, dict) else id(r)] = r

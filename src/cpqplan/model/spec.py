@@ -207,6 +207,15 @@ class Forbidden(_Record):
     doc: str = ""
 
 
+class Cost(_Record):
+    """A price paid for every state of a plan in which ``when`` holds (added to its transitions)."""
+
+    name: str
+    when: str
+    cost: int = Field(default=1, ge=1)
+    doc: str = ""
+
+
 class PathConstraints(_Record):
     """PDDL3-style conditions on the states of a plan."""
 
@@ -280,6 +289,7 @@ class Model(_Record):
     conditions: dict[str, str] = Field(default_factory=dict)
     rules: list[Rule] = Field(default_factory=list)
     forbidden: list[Forbidden] = Field(default_factory=list)
+    costs: list[Cost] = Field(default_factory=list)
     scenarios: dict[str, Scenario] = Field(default_factory=dict)
     default_scenario: str | None = None
 
@@ -307,6 +317,8 @@ class Model(_Record):
         out["rules"] = [r.model_dump() for r in self.rules]
         if self.forbidden:
             out["forbidden"] = [f.model_dump(exclude_defaults=True) for f in self.forbidden]
+        if self.costs:
+            out["costs"] = [c.model_dump(exclude_defaults=True) for c in self.costs]
         if self.scenarios:
             out["scenarios"] = {k: s.model_dump() for k, s in self.scenarios.items()}
         if self.default_scenario:

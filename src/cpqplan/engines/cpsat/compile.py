@@ -58,7 +58,7 @@ class Compilation:
         # per value: linking by v == sum(k * b[k]) instead triggers an ortools 9.15 presolve bug that
         # declares feasible models infeasible (tests/corpus/presolve_drops_function_plan.yaml).
         self.v, self.b = [], []
-        false = self._false = self._true.Not()
+        false = self._true.Not()
         window = None if reach is None else [reach.layer(t) for t in range(horizon + 1)] if closest \
             else reach.window(horizon)
         for t in range(horizon + 1):
@@ -104,19 +104,6 @@ class Compilation:
                 lit = self.m.new_bool_var(f"in{t}_{x}")
                 self.m.add(lit == sum(self.b[t][x][k] for k in ks))
             self._lits[key] = lit
-        return self._lits[key]
-
-    def _part(self, t: int, x: int, part: int) -> cp_model.IntVar:
-        """Quantity x's magnitude (part 0) or direction (part 1) at step t, tied to its value literals."""
-        key = ("part", t, x, part)
-        if key not in self._lits:
-            ks = [k for k, lit in enumerate(self.b[t][x]) if lit is not self._false]
-            of = {k: self.enc.values[x][k][part] for k in ks}
-            var = self.m.new_int_var_from_domain(cp_model.Domain.from_values(sorted(set(of.values()))),
-                                                 f"{'md'[part]}{t}_{x}")
-            for k in ks:
-                self.m.add(var == of[k]).only_enforce_if(self.b[t][x][k])
-            self._lits[key] = var
         return self._lits[key]
 
     def cond_lit(self, cond: K.Condition, t: int) -> cp_model.IntVar:
@@ -221,15 +208,8 @@ class Compilation:
             return
         step = con.refs[0][0]
         qs = self.enc.quantities_of(con)
-        at_zero = _at_step_zero(con)
-        factored = self.enc.factored(at_zero)
-        if factored is None:
-            self.m.add_allowed_assignments([self.v[t + step][q] for q in qs],
-                                           self.enc.constraint_tuples(at_zero)).only_enforce_if(enforce)
-        else:
-            for part, rows in enumerate(factored):
-                self.m.add_allowed_assignments([self._part(t + step, q, part) for q in qs], rows
-                                               ).only_enforce_if(enforce)
+        self.m.add_allowed_assignments([self.v[t + step][q] for q in qs],
+                                       self.enc.constraint_tuples(_at_step_zero(con))).only_enforce_if(enforce)
         if step == 0:
             key = pair_key(con)
             numeric = isinstance(con, C.Sum | C.Minus | C.Mult) or (isinstance(con, C.Function) and con.envelope)
@@ -356,6 +336,19 @@ class Compilation:
     # --- objective terms --------------------------------------------------------------------
     def length_expr(self):
         return sum(d.Not() for d in self.done[: self.H])
+
+    def cost_expr(self):
+        """The model's state costs over the states up to the goal (0 for a model without costs)."""
+        terms = []
+        for t in range(self.H + 1):
+            for item in self.compiled.costs:
+                lit = self.cond_lit(item.when, t)
+                terms.append(item.cost * (lit if t == 0 else self.and_lit([lit, self.done[t - 1].Not()])))
+        return sum(terms)
+
+    def plan_cost_expr(self):
+        """The primary objective: transitions plus state costs."""
+        return self.length_expr() + self.cost_expr() if self.compiled.costs else self.length_expr()
 
     def qmd_terms(self, kind: str) -> list:
         """Per step before the goal (or only at the horizon when ``closest``): MaxQMD or TotalQMD."""

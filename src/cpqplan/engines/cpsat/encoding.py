@@ -50,25 +50,6 @@ class Encoding:
         """The distinct quantities a (single-state) constraint reads, in a fixed order."""
         return sorted({q for _, q in con.refs})
 
-    def factored(self, con: C.Constraint) -> tuple[list[tuple[int, ...]], list[tuple[int, ...]]] | None:
-        """The constraint's table as (magnitude tuples, direction tuples) when it is exactly their
-        product over the quantities' values (true of sum, minus, M+, M-); None otherwise.
-
-        Two small tables propagate like the big one and keep CP-SAT's presolve from expanding
-        thousands of tuples per step.
-        """
-        key = ("F", con)
-        if key not in self._tables:
-            qs = self.quantities_of(con)
-            table = self.constraint_tuples(con)
-            mags = {tuple(self.values[q][k][0] for q, k in zip(qs, row, strict=True)) for row in table}
-            dirs = {tuple(self.values[q][k][1] for q, k in zip(qs, row, strict=True)) for row in table}
-            product = sum(1 for combo in itertools.product(*(self.values[q] for q in qs))
-                          if tuple(v[0] for v in combo) in mags and tuple(v[1] for v in combo) in dirs)
-            self._tables[key] = [(sorted(mags), sorted(dirs))] if len(qs) > 1 and product == len(table) else []
-        found = self._tables[key]
-        return found[0] if found else None
-
     def constraint_tuples(self, con: C.Constraint) -> list[tuple[int, ...]]:
         """Allowed value-index tuples over ``quantities_of(con)`` (all refs read one state)."""
         key = ("C", con)

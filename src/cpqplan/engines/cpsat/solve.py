@@ -92,7 +92,7 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
     if objective.qmd != "none":
         secondary += comp.qmd_terms(objective.qmd)
     changes = comp.action_changes() if objective.actions else []
-    primary = sum(secondary) if objective.closest else comp.length_expr()
+    primary = sum(secondary) if objective.closest else comp.plan_cost_expr()
     comp.m.minimize(primary)
     solver = _solver(opts, opts.timeout)
     status = solver.Solve(comp.m)
@@ -107,9 +107,11 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
         return PlanResult(Status.TIMEOUT, None, "cpsat", stats, f"no answer within {opts.timeout:g} s")
     optimal = status == cp_model.OPTIMAL
     parts: dict[str, Any] = {"length": int(solver.Value(comp.length_expr()))}
+    if problem.model.costs and not objective.closest:
+        parts["cost"] = int(solver.Value(primary))
     if not objective.closest and (secondary or changes):
-        # lexicographic: keep the proven length, minimise the rest from the first solution
-        comp.m.add(comp.length_expr() == parts["length"])
+        # lexicographic: keep the proven length (and cost), minimise the rest from the first solution
+        comp.m.add(primary == int(solver.Value(primary)))
         _hint(comp, solver)
         comp.m.minimize(sum(secondary) + sum(changes))
         left = None if opts.timeout is None else opts.timeout - (time.perf_counter() - start)
@@ -184,6 +186,17 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
         step_opts = SolverOptions(opts.workers, left, opts.seed, opts.verbose, opts.transitions)
         result = plan(problem, horizon, objective=objective, options=step_opts, encoding=encoding, reach=reach)
         tried.append({"horizon": horizon, "status": result.status.value, "seconds": result.stats.get("seconds")})
+        cost = result.stats.get("objective", {}).get("cost")
+        if result.plan is not None and cost is not None and cost - 1 > horizon:
+            # a cheaper plan has fewer than `cost` transitions (each costs at least 1): one solve there
+            # settles it (its model holds every plan up to that length)
+            step_opts.timeout = None if opts.timeout is None else opts.timeout - (time.perf_counter() - began)
+            wider = plan(problem, cost - 1, objective=objective, options=step_opts, encoding=encoding, reach=reach)
+            tried.append({"horizon": cost - 1, "status": wider.status.value, "seconds": wider.stats.get("seconds")})
+            if wider.plan is not None:
+                result = wider
+            else:  # the wider solve did not finish: the plan in hand is not proven cheapest
+                result.status = Status.SOLVED_SATISFICING
         if result.plan is not None or result.status in (Status.TIMEOUT, Status.INTERNAL_ERROR,
                                                         Status.UNSOLVABLE_PROVEN):
             # the model at this horizon contains every shorter plan, so its optimum is the shortest

@@ -80,6 +80,9 @@ class PlanningTask:
     def _field(self, part: str) -> str:
         return f"scenarios.{self.problem.scenario}.{part}" if self.problem.scenario else part
 
+    def cost(self, node: Node) -> int:
+        return self.problem.model.state_cost(node.state)
+
     def is_goal(self, node: Node) -> bool:
         return (node.parity == 0 and node.sometime == self.full and self.problem.goal_holds(node.state))
 
@@ -107,6 +110,8 @@ def plan(problem: Problem, *, search: Search = "astar", heuristic: str = "max", 
                     max_memory_mb)
     if search == "bfs":
         result, name = breadth_first(task, limits), "explicit/bfs"
+        if result.status is Status.SOLVED_OPTIMALLY and problem.model.costs:
+            result.status, result.reason = Status.SOLVED_SATISFICING, "breadth-first ignores the state costs"
     else:
         h = make_heuristic(heuristic, problem.goal, problem.model.quantities)
         result = best_first(task, lambda n: h(n.state), limits, optimal=ADMISSIBLE[heuristic])
@@ -116,6 +121,9 @@ def plan(problem: Problem, *, search: Search = "astar", heuristic: str = "max", 
     found = None
     if result.status.solved:
         nodes: list[Node] = result.path  # type: ignore[assignment]
+        if problem.model.costs:
+            stats["objective"] = {"length": len(nodes) - 1,
+                                  "cost": len(nodes) - 1 + sum(problem.model.state_cost(n.state) for n in nodes)}
         found = Plan(problem.model, [n.state for n in nodes], problem.semantics, problem.quantitative,
                      problem.scenario, dict(problem.spec.set),
                      bounds=[n.box for n in nodes] if problem.quantitative else None)

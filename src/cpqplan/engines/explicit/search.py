@@ -22,6 +22,7 @@ class Task(Protocol):
     def initial_nodes(self) -> Iterable[Hashable]: ...
     def is_goal(self, node: Hashable) -> bool: ...
     def successors(self, node: Hashable) -> Iterable[Hashable]: ...
+    def cost(self, node: Hashable) -> int: ...  # the node's state cost (0 without costs)
 
 
 @dataclass
@@ -56,11 +57,13 @@ def best_first(task: Task, heuristic: Callable[[Hashable], float], limits: Limit
     best_g: dict[Hashable, int] = {}
     parent: dict[Hashable, Hashable | None] = {}
     result = SearchResult(Status.UNSOLVABLE_PROVEN)
+    depth: dict[Hashable, int] = {}
     for node in task.initial_nodes():
         result.generated += 1
-        if node not in best_g:
-            best_g[node], parent[node] = 0, None
-            heapq.heappush(open_list, (ordering(0, heuristic(node)), next(counter), 0, node))
+        g0 = task.cost(node)
+        if node not in best_g or g0 < best_g[node]:
+            best_g[node], parent[node], depth[node] = g0, None, 0
+            heapq.heappush(open_list, (ordering(g0, heuristic(node)), next(counter), g0, node))
     cut = False
     while open_list:
         _, _, g, node = heapq.heappop(open_list)
@@ -73,15 +76,16 @@ def best_first(task: Task, heuristic: Callable[[Hashable], float], limits: Limit
         stop = _check_limits(result, limits, start, len(best_g))
         if stop:
             return _finish(result, start)
-        if limits.max_depth is not None and g >= limits.max_depth:
+        if limits.max_depth is not None and depth[node] >= limits.max_depth:
             cut = True
             continue
         result.expanded += 1
         for child in task.successors(node):
             result.generated += 1
-            if child not in best_g or g + 1 < best_g[child]:
-                best_g[child], parent[child] = g + 1, node
-                heapq.heappush(open_list, (ordering(g + 1, heuristic(child)), next(counter), g + 1, child))
+            g2 = g + 1 + task.cost(child)  # one per transition plus the state's cost
+            if child not in best_g or g2 < best_g[child]:
+                best_g[child], parent[child], depth[child] = g2, node, depth[node] + 1
+                heapq.heappush(open_list, (ordering(g2, heuristic(child)), next(counter), g2, child))
     else:
         if cut:
             result.status, result.reason = Status.UNSOLVABLE_INCOMPLETELY, "no plan within the depth bound"
