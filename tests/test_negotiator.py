@@ -49,12 +49,9 @@ def test_classify_refuses_other_models():
     assert classify(None).approach is None
 
 
-AGREEING = [c for c in CONFIGURATIONS if c.start == "forward"]
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("config", AGREEING, ids=lambda c: c.name)
-def test_table2_rows_from_the_forward_start(config: Configuration):
+@pytest.mark.parametrize("config", CONFIGURATIONS, ids=lambda c: c.name)
+def test_table2_rows(config: Configuration):
     row = run_row(config)
     want = expected(config)
     assert row.classification.approach == want.approach, row.classification
@@ -63,7 +60,7 @@ def test_table2_rows_from_the_forward_start(config: Configuration):
         return
     assert row.status == "SOLVED_OPTIMALLY" and row.valid
     assert row.classification.fall_prevention == want.fall_prevention
-    if want.approach == 2:
-        assert row.classification.stands_on_flippers and row.classification.initial_turn
+    assert row.classification.initial_turn == (config.start == "reverse" or want.approach == 2)
+    assert row.classification.stands_on_flippers == (want.approach == 2)
     assert row.agrees
     assert {"v", "hd", "theta_f"} <= set(row.actions[0]) and f"| {row.actions[-1]['number']} |" in markdown([row])
