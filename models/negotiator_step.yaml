@@ -46,50 +46,62 @@ quantities:
     doc: horizontal flipper projection, pos_fx - pos_x
     landmarks: [mF: -f_length, zero: 0, pF: f_length]
     unit: cm
+    resolution: 1 mm
   sfy:
     doc: vertical flipper projection, pos_fy - pos_y
     landmarks: [mF: -f_length, zero: 0, pF: f_length]
     unit: cm
+    resolution: 1 mm
   sbx:
     doc: horizontal base projection, pos_bx - pos_x
     landmarks: [mL: -b_length, zero: 0, pL: b_length]
     unit: cm
+    resolution: 1 mm
   sby:
     doc: vertical base projection, pos_by - pos_y
     landmarks: [mL: -b_length, zero: 0, pL: b_length]
     unit: cm
+    resolution: 1 mm
   pos_x:
     doc: front axle, horizontal
     landmarks: [xmin: x0 - reach, x0: x0, xs: x_step, xg: x_goal, xmax: x_goal + reach]
     unit: cm
+    resolution: 1 mm
   pos_y:
     doc: front axle, height above the ground
     landmarks: [y0: 0, h: h_step, hdrop: h_step + drop, ymax: h_step + reach]
     unit: cm
+    resolution: 1 mm
   pos_fx:
     doc: flipper tip, horizontal
     landmarks: [fxmin: x0 - reach - f_length, fx0: x0, fxs: x_step, fxmax: x_goal + reach + f_length]
     unit: cm
+    resolution: 1 mm
   pos_fy:
     doc: flipper tip, height
     landmarks: [fy0: 0, fh: h_step, fymax: h_step + reach + f_length]
     unit: cm
+    resolution: 1 mm
   pos_bx:
     doc: far end of the base, horizontal
     landmarks: [bxmin: x0 - reach - b_length, bx0: x0, bxs: x_step, bxmax: x_goal + reach + b_length]
     unit: cm
+    resolution: 1 mm
   pos_by:
     doc: far end of the base, height
     landmarks: [by0: 0, bh: h_step, bymax: h_step + reach + b_length]
     unit: cm
+    resolution: 1 mm
   c2x:
     doc: pos_x + pos_bx, twice the base's midpoint (where the centre of mass sits), horizontal
     landmarks: [cxmin: 2 * (x0 - reach) - b_length, cxe: 2 * x_step, cxmax: 2 * (x_goal + reach) + b_length]
     unit: cm
+    resolution: 1 mm
   c2y:
     doc: pos_y + pos_by, twice the base midpoint's height
     landmarks: [cy0: 0, cyh: 2 * h_step, cymax: 2 * (h_step + reach) + b_length]
     unit: cm
+    resolution: 1 mm
 
 conditions:
   # where the front axle P and the far end B are

@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 import cpqplan
-from cpqplan.domains.negotiator import classify
+from cpqplan.domains.negotiator import Thresholds, classify
 from cpqplan.engines.cpsat.solve import check_initial
 from cpqplan.engines.explicit.states import StateSpace
 from cpqplan.experiments.table2 import CONFIGURATIONS, Configuration, expected, markdown, run_row
@@ -64,3 +64,30 @@ def test_table2_rows(config: Configuration):
     assert row.classification.stands_on_flippers == (want.approach == 2)
     assert row.agrees
     assert {"v", "hd", "theta_f"} <= set(row.actions[0]) and f"| {row.actions[-1]['number']} |" in markdown([row])
+
+
+# Just either side of each threshold, for the default robot and two others (same model file).
+GEOMETRIES = {"default": {}, "short flippers": {"f_length": 20}, "long base, long flippers": {"f_length": 45,
+                                                                                           "b_length": 80}}
+
+
+def _threshold_cases():
+    for name, dims in GEOMETRIES.items():
+        f, b = dims.get("f_length", 30), dims.get("b_length", 60)
+        limits = Thresholds.of(f, b, 5)
+        points = (limits.fall_prevention_above, limits.approach1_up_to, limits.approach2_up_to)
+        if name != "default":
+            points = points[1:2]  # the thresholds that move with the flipper and base lengths
+        for at in points:
+            for height in (at - 1, at + 1):  # the equality itself is a degenerate pose
+                yield pytest.param(dims, height, limits.expected(height), id=f"{name}-{height:g}cm")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dims,height,want", list(_threshold_cases()))
+def test_outcome_changes_only_at_the_derived_thresholds(dims, height, want):
+    overrides = {"h_step": f"{height} cm", **{k: f"{v} cm" for k, v in dims.items()}}
+    problem = cpqplan.load_problem(MODEL, "forward", overrides=overrides)
+    result = cpqplan.solve(problem, workers=2, max_horizon=40)
+    got = classify(result.plan)
+    assert (got.approach, got.fall_prevention) == want, (result.status, got)

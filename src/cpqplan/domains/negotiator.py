@@ -79,3 +79,25 @@ def classify(plan: Plan | None) -> Classification:
 def _holds(cond: Condition, plan: Plan, i: int) -> bool:
     state = plan.states[i]
     return cond.holds(lambda step, q: state[q])
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """The step heights where the model's answer changes, derived by hand from the dimensions
+    (docs/models/negotiator.md, "Thresholds"): the planner is checked against them, never told them."""
+
+    fall_prevention_above: float  # drop: the front may fall at most this far
+    approach1_up_to: float  # min(F, L/2): the flipper must reach over the edge, the base rise 2h
+    approach2_up_to: float  # F + L/2: the base must tip back over the corner with the axle on the flippers
+
+    @classmethod
+    def of(cls, f_length: float, b_length: float, drop: float) -> Thresholds:
+        return cls(drop, min(f_length, b_length / 2), f_length + b_length / 2)
+
+    def expected(self, height: float) -> tuple[int | None, bool]:
+        """(approach, fall prevention) the model should give for a step of ``height``."""
+        if height > self.approach2_up_to:
+            return None, False
+        if height > self.approach1_up_to:
+            return 2, False
+        return 1, height > self.fall_prevention_above
