@@ -18,7 +18,7 @@ MODEL = "negotiator_step"
 # The same region names as the model's conditions, as conditions over one state.
 _AXLE_OVER_TOP = "pos_x > xs"
 _END_OVER_TOP = "pos_bx > bxs"
-_FALL_PREVENTION = "pos_fy = fh and pos_fx > fxs and pos_x > xs and pos_y > h and dir(pos_y) = dec and pos_bx < bxs"
+_FALL_PREVENTION = "pos_fy = fh and pos_fx > fxs and pos_x > xs and pos_y > hdrop and pos_bx < bxs"
 _ON_FLIPPERS = "pos_fy = fy0 and pos_y > y0 and pos_by > by0"
 _MOVING = "v != zero"
 _TURNING = "hd > fwd and hd < rev"
@@ -29,7 +29,8 @@ class Classification:
     """What a plan does, in the paper's terms."""
 
     approach: int | None  # 1: front first over the edge; 2: base end first, after standing on the flippers
-    # the flipper tip rests on the top while the raised axle comes down over it, before the base end crosses
+    # the flipper tip rests on the top while the axle is over it higher than the front may drop, before the base
+    # end crosses (the flipper holds the front it will let down)
     fall_prevention: bool
     initial_turn: bool  # the robot turns in place before it first drives
     stands_on_flippers: bool  # the base end is lifted while the robot stands on its flipper tips
