@@ -86,34 +86,17 @@ def test_too_coarse_resolution_is_rejected(write_model):
         cpqplan.load_model(path)
 
 
-def test_deriv_needs_zero_landmark(write_model):
-    path = write_model(TANK.replace("[zero: 0, inf]\n    unit: cm/s", "[low: 1, inf]\n    unit: cm/s"))
-    with pytest.raises(ModelError, match="needs a zero landmark on 'inflow'"):
-        cpqplan.load_model(path)
-
-
-def test_bad_constraint_arity_and_kind(write_model):
-    path = write_model(TANK.replace("deriv(level, inflow)", "sum(level, inflow)"))
-    with pytest.raises(ModelError, match="sum takes 3 arguments, got 2"):
-        cpqplan.load_model(path)
-    path = write_model(TANK.replace("deriv(level, inflow)", "wobble(level, inflow)"))
-    with pytest.raises(ModelError, match="unknown constraint kind 'wobble'"):
-        cpqplan.load_model(path)
-
-
-def test_correspondence_width_and_names(write_model):
-    path = write_model(TANK.replace("- deriv(level, inflow)", "- M+(level, inflow): [[zero, zero, zero]]"))
-    with pytest.raises(ModelError, match="has 2 landmarks"):
-        cpqplan.load_model(path)
-    path = write_model(TANK.replace("- deriv(level, inflow)", "- M+(level, inflow): [[top, nowhere]]"))
-    with pytest.raises(ModelError, match="quantity 'inflow' has no landmark 'nowhere'"):
-        cpqplan.load_model(path)
-
-
-def test_units_must_match_in_sum(write_model):
-    path = write_model(TANK.replace("- deriv(level, inflow)", "- sum(level, inflow, level)"))
-    with pytest.raises(ModelError, match="must share a dimension"):
-        cpqplan.load_model(path)
+@pytest.mark.parametrize("old,new,reason", [
+    ("[zero: 0, inf]\n    unit: cm/s", "[low: 1, inf]\n    unit: cm/s", "needs a zero landmark on 'inflow'"),
+    ("deriv(level, inflow)", "sum(level, inflow)", "sum takes 3 arguments, got 2"),
+    ("deriv(level, inflow)", "wobble(level, inflow)", "unknown constraint kind 'wobble'"),
+    ("- deriv(level, inflow)", "- M+(level, inflow): [[zero, zero, zero]]", "has 2 landmarks"),
+    ("- deriv(level, inflow)", "- M+(level, inflow): [[top, nowhere]]", "quantity 'inflow' has no landmark 'nowhere'"),
+    ("- deriv(level, inflow)", "- sum(level, inflow, level)", "must share a dimension"),
+], ids=["deriv_needs_zero", "sum_arity", "unknown_kind", "corr_width", "corr_names", "sum_units"])
+def test_bad_constraints_are_named(write_model, old, new, reason):
+    with pytest.raises(ModelError, match=reason):
+        cpqplan.load_model(write_model(TANK.replace(old, new)))
 
 
 def test_unknown_parameter_override(write_model):
