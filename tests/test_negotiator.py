@@ -91,3 +91,60 @@ def test_outcome_changes_only_at_the_derived_thresholds(dims, height, want):
     result = cpqplan.solve(problem, workers=2, max_horizon=40)
     got = classify(result.plan)
     assert (got.approach, got.fall_prevention) == want, (result.status, got)
+
+
+# --- the step-height sweep (experiments.heights) ------------------------------------------------
+
+def test_the_sweep_grid_brackets_every_threshold():
+    from cpqplan.experiments.heights import Geometry, grid
+
+    heights = grid(5, 120, 5, Geometry())
+    assert set(range(5, 121, 5)) <= set(heights) and len(heights) == 24 + 6 and heights == sorted(heights)
+    assert {4, 6, 29, 31, 59, 61} <= set(heights)
+    assert {19, 21} <= set(grid(5, 120, 5, Geometry(f_length=20)))
+
+
+# Every 15 cm from 5 to 110 (the 5 cm grid runs as `cpqplan experiment heights`; the derived
+# thresholds themselves are bracketed by test_outcome_changes_only_at_the_derived_thresholds).
+@pytest.mark.slow
+def test_a_height_sweep_changes_outcome_only_at_the_thresholds(tmp_path):
+    from cpqplan.experiments.heights import Geometry, changes, csv_text, plot, sweep
+
+    geometry = Geometry()
+    rows = sweep(range(5, 120, 15), geometry)
+    assert [r.height for r in rows] == [5, 20, 35, 50, 65, 80, 95, 110]
+    assert all(r.agrees for r in rows), [(r.height, r.approach, r.fall_prevention) for r in rows]
+    assert changes(rows) == [(20, 35), (50, 65)]  # A1 + FP -> A2 across 30 cm, A2 -> none across 60 cm
+    assert all(r.valid for r in rows if r.length is not None)
+    assert csv_text(rows).count("\n") == len(rows) + 1
+    plot(rows, geometry, tmp_path / "heights.png")
+    assert (tmp_path / "heights.png").stat().st_size > 10_000
+
+
+# --- Table 5 (experiments.table5) -------------------------------------------------------------
+
+def test_table5_rows_follow_the_paper_and_the_thresholds():
+    from cpqplan.experiments.table5 import GOAL_SETS, PAPER, table_rows
+
+    rows = table_rows()
+    assert [r.goal for r in rows[:5]] == list(GOAL_SETS) and rows[5].goal == ("v", "pos_x")
+    assert [r.approach for r in rows] == [1] * 5 + [2]
+    assert rows[5].step_height == "45 cm"  # halfway between min(F, L/2) = 30 and F + L/2 = 60
+    assert all((r.goal, r.approach) in PAPER for r in rows)
+
+
+@pytest.mark.slow
+def test_table5_goal_values_come_from_the_reference_plan_and_hold_at_the_end():
+    from cpqplan.experiments.table5 import GOAL_SETS, Row, cell_text, problem_for, reference_goal, run_cell
+
+    goal = reference_goal()
+    assert goal["v"] == "zero/std" and goal["pos_x"] == "xg"
+    assert set(goal) == {"v", "pos_x", "pos_fx", "pos_bx", "theta_f"}
+    row = Row(GOAL_SETS[4], 1, "10 cm")
+    problem = problem_for(row, True, goal)
+    assert sorted(problem.model.quantities[x].name for x in problem.goal) == sorted(GOAL_SETS[4])
+    cell = run_cell(row, True, "total", "cpsat", goal)
+    assert cell.status == "SOLVED_OPTIMALLY" and cell.valid and cell.approach.startswith("Approach 1")
+    star = run_cell(row, True, "max", "astar", goal, astar_timeout=2.0)
+    assert star.status in ("TIMEOUT", "SOLVED_OPTIMALLY") and star.expanded > 0
+    assert "exp." in cell_text(star) and cell_text(cell).endswith(f"({cell.length})")

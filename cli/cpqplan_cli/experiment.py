@@ -65,3 +65,116 @@ def table2_cmd(
         console.print(seq)
     if len(rows) != len(CONFIGURATIONS) or not all(r.agrees for r in rows):
         raise typer.Exit(1)
+
+
+@experiment_app.command("table5")
+def table5_cmd(
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write table5.md and table5.json into this "
+                                              "folder.")] = None,
+    model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model (default: the shipped "
+                                                    "negotiator_step).")] = None,
+    engines: Annotated[str, typer.Option(help="Comma-separated engines: cpsat, astar.")] = "cpsat,astar",
+    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers.")] = 2,
+    max_horizon: Annotated[int, typer.Option(min=1, help="CP-SAT's largest plan length.")] = 40,
+    astar_timeout: Annotated[float, typer.Option(min=0.1, help="The explicit A*'s time budget per cell, "
+                                                               "seconds.")] = 20.0,
+    astar_memory: Annotated[float, typer.Option(min=64, help="The explicit A*'s peak memory budget, MiB.")] = 2048.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of the table.")] = False,
+) -> None:
+    """Table 5: planning effort by goal variables, heuristic (MaxQMD/TotalQMD) and mode."""
+    from rich.progress import Progress
+
+    from cpqplan.experiments.table5 import cell_text, markdown, paper_text, run_table5, table_rows
+
+    from .app import _fail
+
+    chosen = [e.strip() for e in engines.split(",") if e.strip()]
+    unknown = [e for e in chosen if e not in ("cpsat", "astar")]
+    if unknown or not chosen:
+        raise typer.BadParameter(f"{engines!r}: use cpsat, astar or both, comma-separated", param_hint="--engines")
+    try:
+        rows = table_rows(model)
+        with Progress(console=console, transient=True) as progress:
+            task = progress.add_task("Table 5", total=len(rows) * 4 * len(chosen))
+
+            def advance(cell) -> None:
+                progress.update(task, advance=1, description=f"{cell.row.name} {cell.key} {cell.engine}")
+            table = run_table5(model=model, engines=chosen, rows=rows, workers=workers, max_horizon=max_horizon,
+                               astar_timeout=astar_timeout, astar_memory_mb=astar_memory, on_cell=advance)
+    except Exception as exc:
+        _fail(exc)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "table5.md").write_text(markdown(table))
+        (out / "table5.json").write_text(json.dumps(table.as_dict(), indent=2) + "\n")
+    if as_json:
+        console.print_json(json.dumps(table.as_dict()))
+        return
+    view = Table(title="Table 5: planning effort (CP-SAT: seconds to the proven optimum; A*: states expanded)",
+                 header_style="bold")
+    for col in ("goal variables", "step", "mode", "heuristic", "paper (inferences)", *chosen, "plan"):
+        view.add_column(col)
+    for row in table.rows:
+        for quantitative in (False, True):
+            for heuristic in ("max", "total"):
+                cells = [table.cell(row, quantitative, heuristic, e) for e in chosen]
+                found = next((c.approach for c in cells if c is not None and c.length is not None), "-")
+                view.add_row(", ".join(row.goal), row.step_height, "quant." if quantitative else "qual.",
+                             "MaxQMD" if heuristic == "max" else "TotalQMD", paper_text(row, quantitative, heuristic),
+                             *(cell_text(c) for c in cells), found)
+    console.print(view)
+
+
+@experiment_app.command("heights")
+def heights_cmd(
+    start: Annotated[float, typer.Option("--from", min=0.1, help="Lowest step height, cm.")] = 5.0,
+    stop: Annotated[float, typer.Option("--to", min=0.1, help="Highest step height, cm.")] = 120.0,
+    step: Annotated[float, typer.Option(min=0.1, help="Grid spacing, cm (each derived threshold is also "
+                                                      "planned 1 cm either side).")] = 5.0,
+    f_length: Annotated[float, typer.Option(min=1, help="Flipper length, cm.")] = 30.0,
+    b_length: Annotated[float, typer.Option(min=1, help="Base length, cm.")] = 60.0,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write heights.csv, heights.json and "
+                                              "heights.png into this folder.")] = None,
+    model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
+    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers.")] = 2,
+    max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried (the 'no plan' bound).")] = 40,
+) -> None:
+    """The answer against the step height: it must change only at the derived thresholds."""
+    from rich.progress import Progress
+
+    from cpqplan.experiments.heights import Geometry, changes, csv_text, grid, plot, sweep
+
+    from .app import _fail
+
+    if stop < start:
+        raise typer.BadParameter(f"--to {stop:g} is below --from {start:g}", param_hint="--to")
+    geometry = Geometry(f_length, b_length)
+    heights = grid(start, stop, step, geometry)
+    try:
+        with Progress(console=console, transient=True) as progress:
+            task = progress.add_task("heights", total=len(heights))
+            rows = sweep(heights, geometry, model=model, workers=workers, max_horizon=max_horizon,
+                         on_row=lambda r: progress.update(task, advance=1, description=f"{r.height:g} cm"))
+    except Exception as exc:
+        _fail(exc)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "heights.csv").write_text(csv_text(rows))
+        (out / "heights.json").write_text(json.dumps({"format": "cpqplan.heights", "geometry": geometry.__dict__,
+                                                      "rows": [r.as_dict() for r in rows]}, indent=2) + "\n")
+        plot(rows, geometry, out / "heights.png")
+    t = geometry.thresholds
+    view = Table(title=f"Step heights (F = {f_length:g} cm, L = {b_length:g} cm; thresholds "
+                       f"{t.fall_prevention_above:g}, {t.approach1_up_to:g}, {t.approach2_up_to:g} cm)",
+                 header_style="bold")
+    for col in ("cm", "status", "transitions", "approach", "fall prevention", "expected", "s", "agrees"):
+        view.add_column(col)
+    for r in rows:
+        view.add_row(f"{r.height:g}", r.status, "-" if r.length is None else str(r.length), str(r.approach or "-"),
+                     "yes" if r.fall_prevention else "no",
+                     f"{r.expected_approach or '-'}{' + FP' if r.expected_fall_prevention else ''}",
+                     f"{r.seconds:.1f}", "yes" if r.agrees else "[red]NO[/]")
+    console.print(view)
+    console.print("outcome changes between: " + ", ".join(f"{a:g}-{b:g} cm" for a, b in changes(rows)))
+    if not all(r.agrees for r in rows):
+        raise typer.Exit(1)

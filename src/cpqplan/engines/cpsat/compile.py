@@ -362,21 +362,27 @@ class Compilation:
                 per.append(sum(c * lit for c, lit in zip(costs, self.b[t][x], strict=True) if c))
             if not per:
                 continue
+            tops = [max(qmd(q, d, vs, qs[x]) for q, d in self.enc.values[x]) for x, vs in self.problem.goal.items()]
             if kind == "total":
+                top = sum(tops)
                 value = sum(per)
             else:
-                top = max(max(qmd(q, d, vs, qs[x]) for q, d in self.enc.values[x])
-                          for x, vs in self.problem.goal.items())
+                top = max(tops)
                 value = self.m.new_int_var(0, top, f"maxqmd{t}")
                 self.m.add_max_equality(value, per)
             if self.closest:
                 terms.append(value)
             else:
-                gated = self.m.new_int_var(0, 10**6, f"qmd{t}")
+                gated = self.m.new_int_var(0, top, f"qmd{t}")
                 self.m.add(gated == value).only_enforce_if(self.done[t].Not())
                 self.m.add(gated == 0).only_enforce_if(self.done[t])
                 terms.append(gated)
         return terms
+
+    @staticmethod
+    def upper_bound(term: cp_model.IntVar) -> int:
+        """The largest value an objective term (a literal or an integer variable) can take."""
+        return int(term.domain.max())
 
     def action_changes(self) -> list:
         """Literals, one per step, implied by a change of any control value (before the goal)."""

@@ -1,8 +1,8 @@
 """Solving the bounded-horizon model: one horizon, growing horizons, and enumeration.
 
 ``plan`` solves at a fixed horizon H (the absorbing goal latch makes the shortest plan of length <= H
-the optimum) and then, if asked, minimises the secondary terms with the length fixed, hinting the
-first solution. ``plan_auto`` grows H until a plan appears (``linear``: H = 1, 2, ...; every smaller
+the optimum), with any secondary terms weighted below one unit of the length (a lexicographic
+objective in one solve). ``plan_auto`` grows H until a plan appears (``linear``: H = 1, 2, ...; every smaller
 H proven infeasible, so the first plan is optimal; ``geometric``: H doubles, and the final solve
 minimises the length, which proves optimality the same way).
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 from ortools.sat.python import cp_model
@@ -36,12 +36,16 @@ class SolverOptions:
     seed: int = 0
     verbose: bool = False
     transitions: TransitionEncoding = "table"
+    # CP-SAT's presolve probing level (its own default is 2). Probing the one-hot and table literals
+    # of a long horizon costs more than it saves: docs/cpsat.md, "Solver settings".
+    probing: int = 0
 
 
 def _solver(opts: SolverOptions, remaining: float | None) -> cp_model.CpSolver:
     solver = cp_model.CpSolver()
     solver.parameters.num_workers = opts.workers
     solver.parameters.random_seed = opts.seed
+    solver.parameters.cp_model_probing_level = opts.probing
     if opts.workers == 1:
         solver.parameters.search_branching = cp_model.AUTOMATIC_SEARCH
     if remaining is not None:
@@ -88,12 +92,16 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
     comp = Compilation(problem, horizon, encoding=encoding, transitions=opts.transitions, closest=objective.closest,
                        reach=reach)
     build = time.perf_counter() - start
-    secondary = []
-    if objective.qmd != "none":
-        secondary += comp.qmd_terms(objective.qmd)
+    secondary = comp.qmd_terms(objective.qmd) if objective.qmd != "none" else []
     changes = comp.action_changes() if objective.actions else []
-    primary = sum(secondary) if objective.closest else comp.plan_cost_expr()
-    comp.m.minimize(primary)
+    cost = None if objective.closest else comp.plan_cost_expr()
+    if objective.closest:
+        comp.m.minimize(sum(secondary))
+    else:
+        # lexicographic in one solve: one unit of the primary outweighs every secondary total
+        rest = secondary + changes
+        weight = 1 + sum(comp.upper_bound(term) for term in rest)
+        comp.m.minimize(weight * cost + sum(rest))
     solver = _solver(opts, opts.timeout)
     status = solver.Solve(comp.m)
     stats = {"engine": "cpsat", "build_seconds": round(build, 6),
@@ -108,18 +116,7 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
     optimal = status == cp_model.OPTIMAL
     parts: dict[str, Any] = {"length": int(solver.Value(comp.length_expr()))}
     if problem.model.costs and not objective.closest:
-        parts["cost"] = int(solver.Value(primary))
-    if not objective.closest and (secondary or changes):
-        # lexicographic: keep the proven length (and cost), minimise the rest from the first solution
-        comp.m.add(primary == int(solver.Value(primary)))
-        _hint(comp, solver)
-        comp.m.minimize(sum(secondary) + sum(changes))
-        left = None if opts.timeout is None else opts.timeout - (time.perf_counter() - start)
-        solver2 = _solver(opts, left)
-        status2 = solver2.Solve(comp.m)
-        if status2 in (cp_model.OPTIMAL, cp_model.FEASIBLE):
-            solver, optimal = solver2, optimal and status2 == cp_model.OPTIMAL
-        stats["secondary_seconds"] = round(solver2.WallTime(), 6)
+        parts["cost"] = int(solver.Value(cost))
     if secondary:
         parts["qmd_" + objective.qmd] = int(sum(solver.Value(s) for s in secondary))
     if changes:
@@ -149,17 +146,6 @@ def check_initial(problem: Problem, *, encoding: Encoding | None = None) -> None
     raise ProblemError(space.explain_initial(), source=problem.model.source, field=field)
 
 
-def _hint(comp: Compilation, solver: cp_model.CpSolver) -> None:
-    comp.m.clear_hints()
-    for row in comp.v:
-        for var in row:
-            comp.m.add_hint(var, solver.Value(var))
-    if comp.w is not None:
-        for row in comp.w:
-            for var in row:
-                comp.m.add_hint(var, solver.Value(var))
-
-
 def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["linear", "geometric"] = "geometric",
               start: int | None = None, objective: Objective = DEFAULT_OBJECTIVE, options: SolverOptions | None = None
               ) -> PlanResult:
@@ -183,7 +169,7 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
         if left is not None and left <= 0:
             return PlanResult(Status.TIMEOUT, None, "cpsat", {"engine": "cpsat", "horizons": tried},
                               f"no plan within {opts.timeout:g} s")
-        step_opts = SolverOptions(opts.workers, left, opts.seed, opts.verbose, opts.transitions)
+        step_opts = replace(opts, timeout=left)
         result = plan(problem, horizon, objective=objective, options=step_opts, encoding=encoding, reach=reach)
         tried.append({"horizon": horizon, "status": result.status.value, "seconds": result.stats.get("seconds")})
         cost = result.stats.get("objective", {}).get("cost")
@@ -246,7 +232,7 @@ def count_plans(problem: Problem, length: int, *, options: SolverOptions | None 
                 if full():
                     self.StopSearch()
 
-        solver = _solver(SolverOptions(1, opts.timeout, opts.seed, opts.verbose), opts.timeout)
+        solver = _solver(replace(opts, workers=1), opts.timeout)
         solver.parameters.enumerate_all_solutions = True
         solver.Solve(comp.m, Collector())
         return len(seen), plans
