@@ -120,15 +120,19 @@ class Compilation:
             case K.Not(item=item):
                 return self.cond_lit(item, t).Not()
             case K.And(items=items) | K.Or(items=items):
-                parts = [self.cond_lit(i, t) for i in items]
-                lit = self.m.new_bool_var("cond")
-                if isinstance(cond, K.And):
-                    self.m.add_bool_and(parts).only_enforce_if(lit)
-                    self.m.add_bool_or([p.Not() for p in parts]).only_enforce_if(lit.Not())
-                else:
-                    self.m.add_bool_or(parts).only_enforce_if(lit)
-                    self.m.add_bool_and([p.Not() for p in parts]).only_enforce_if(lit.Not())
-                return lit
+                # one literal per (condition, step): named conditions recur in many rules
+                key = ("cond", t, cond)
+                if key not in self._lits:
+                    parts = [self.cond_lit(i, t) for i in items]
+                    lit = self.m.new_bool_var("cond")
+                    if isinstance(cond, K.And):
+                        self.m.add_bool_and(parts).only_enforce_if(lit)
+                        self.m.add_bool_or([p.Not() for p in parts]).only_enforce_if(lit.Not())
+                    else:
+                        self.m.add_bool_or(parts).only_enforce_if(lit)
+                        self.m.add_bool_and([p.Not() for p in parts]).only_enforce_if(lit.Not())
+                    self._lits[key] = lit
+                return self._lits[key]
         raise TypeError(f"cannot compile condition {cond!r}")
 
     def and_lit(self, parts: list) -> cp_model.IntVar:
