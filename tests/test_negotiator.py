@@ -52,7 +52,8 @@ def test_classify_refuses_other_models():
 @pytest.mark.slow
 @pytest.mark.parametrize("config", CONFIGURATIONS, ids=lambda c: c.name)
 def test_table2_rows(config: Configuration):
-    row = run_row(config)
+    row = run_row(config, astar_timeout=1.0)
+    assert row.explicit["status"] == "TIMEOUT" and row.explicit["expanded"] > 0  # far out of A*'s reach
     want = expected(config)
     assert row.classification.approach == want.approach, row.classification
     if want.approach is None:

@@ -22,10 +22,12 @@ def table2_cmd(
                                                     "negotiator_step).")] = None,
     workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers.")] = 2,
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried (the 'no plan' bound).")] = 40,
+    astar_timeout: Annotated[float, typer.Option(min=0, help="Also try the explicit A* (MaxQMD) with this time "
+                                                            "budget per row, seconds (0: do not).")] = 10.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of tables.")] = False,
 ) -> None:
     """Table 2: the plan each configuration gets (approach, fall prevention, initial turn)."""
-    from cpqplan.experiments.table2 import CONFIGURATIONS, markdown, run_table2
+    from cpqplan.experiments.table2 import CONFIGURATIONS, explicit_text, markdown, run_table2
 
     from .app import _fail
 
@@ -33,7 +35,8 @@ def table2_cmd(
         with console.status("planning...", spinner="dots") as status:
             def progress(row) -> None:
                 status.update(f"planned {row.config.name} ({row.seconds:.1f} s)")
-            rows = run_table2(model=model, workers=workers, max_horizon=max_horizon, on_row=progress)
+            rows = run_table2(model=model, workers=workers, max_horizon=max_horizon, astar_timeout=astar_timeout,
+                              on_row=progress)
     except Exception as exc:
         _fail(exc)
     data = {"format": "cpqplan.table2", "rows": [r.as_dict() for r in rows]}
@@ -45,14 +48,14 @@ def table2_cmd(
         console.print_json(json.dumps(data))
         return
     table = Table(title="Table 2: the plan each configuration gets", header_style="bold")
-    for col in ("quant.", "step", "start", "paper", "cpqplan", "transitions", "s", "valid", "agrees"):
+    for col in ("quant.", "step", "start", "paper", "cpqplan", "transitions", "s", "valid", "agrees", "explicit A*"):
         table.add_column(col)
     for r in rows:
         c = r.config
         table.add_row("yes" if c.quantitative else "no", c.step_height or "-", c.start, c.paper,
                       r.classification.label, "-" if r.length is None else str(r.length), f"{r.seconds:.2f}",
                       "-" if r.valid is None else "yes" if r.valid else "[red]NO[/]",
-                      "yes" if r.agrees else "[red]NO[/]")
+                      "yes" if r.agrees else "[red]NO[/]", explicit_text(r))
     console.print(table)
     for r in rows:
         if not r.actions:

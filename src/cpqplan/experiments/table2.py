@@ -62,6 +62,7 @@ class Row:
     valid: bool | None
     actions: list[dict[str, Any]] = field(default_factory=list)
     plan: Plan | None = None
+    explicit: dict[str, Any] | None = None  # the explicit A*'s attempt: status, length, expanded, seconds
 
     @property
     def agrees(self) -> bool:
@@ -77,11 +78,12 @@ class Row:
                 "step_height": self.config.step_height, "start": self.config.start, "paper": self.config.paper,
                 "status": self.status, "length": self.length, "seconds": round(self.seconds, 3),
                 "classification": self.classification.as_dict(), "label": self.classification.label,
-                "agrees": self.agrees, "valid": self.valid, "actions": self.actions}
+                "agrees": self.agrees, "valid": self.valid, "actions": self.actions, "explicit": self.explicit}
 
 
 def run_row(config: Configuration, *, model: str | Path | None = None, workers: int = 2,
-            max_horizon: int = 40) -> Row:
+            max_horizon: int = 40, astar_timeout: float | None = None) -> Row:
+    """Plan one configuration with CP-SAT and, given a time budget, with the explicit A* (MaxQMD)."""
     path = Path(model) if model is not None else shipped_model("negotiator_step")
     overrides = {"h_step": config.step_height} if config.step_height else {}
     problem = load_problem(path, config.start, overrides=overrides, quantitative=config.quantitative)
@@ -90,29 +92,48 @@ def run_row(config: Configuration, *, model: str | Path | None = None, workers: 
     seconds = time.perf_counter() - began
     plan = result.plan
     actions = [{"number": a.number, "states": [a.start, a.end], **a.controls} for a in plan.actions()] if plan else []
+    explicit = None
+    if astar_timeout:
+        began = time.perf_counter()
+        star = solve(problem, engine="astar", heuristic="max", timeout=astar_timeout)
+        explicit = {"status": star.status.value, "length": star.plan.length if star.plan else None,
+                    "expanded": star.stats.get("expanded"), "seconds": round(time.perf_counter() - began, 3),
+                    "classification": classify(star.plan).label if star.plan else None}
     return Row(config, result.status.value, plan.length if plan else None, seconds, classify(plan),
-               validate_plan(problem, plan).valid if plan else None, actions, plan)
+               validate_plan(problem, plan).valid if plan else None, actions, plan, explicit)
+
+
+def explicit_text(row: Row) -> str:
+    """The explicit A*'s column: its plan, or where its budget ran out."""
+    e = row.explicit
+    if e is None:
+        return "not run"
+    if e["length"] is None:
+        return f"{e['status']} after {e['expanded']} expansions, {e['seconds']:.0f} s"
+    return f"{e['classification']}, {e['length']} transitions, {e['expanded']} expansions, {e['seconds']:.1f} s"
 
 
 def run_table2(*, model: str | Path | None = None, workers: int = 2, max_horizon: int = 40,
-               configurations: Sequence[Configuration] = CONFIGURATIONS,
+               astar_timeout: float | None = None, configurations: Sequence[Configuration] = CONFIGURATIONS,
                on_row: Callable[[Row], None] | None = None) -> list[Row]:
     rows = []
     for config in configurations:
-        rows.append(run_row(config, model=model, workers=workers, max_horizon=max_horizon))
+        rows.append(run_row(config, model=model, workers=workers, max_horizon=max_horizon,
+                            astar_timeout=astar_timeout))
         if on_row is not None:
             on_row(rows[-1])
     return rows
 
 
 def markdown(rows: Sequence[Row]) -> str:
-    lines = ["| quantitative | step height | start | paper | cpqplan | transitions | CP-SAT s | valid | agrees |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| quantitative | step height | start | paper | cpqplan | transitions | CP-SAT s | valid | agrees | "
+             "explicit A* (MaxQMD) |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         c = r.config
         lines.append(f"| {'yes' if c.quantitative else 'no'} | {c.step_height or '-'} | {c.start} | {c.paper} | "
                      f"{r.classification.label} | {r.length if r.length is not None else '-'} | {r.seconds:.2f} | "
-                     f"{'-' if r.valid is None else 'yes' if r.valid else 'NO'} | {'yes' if r.agrees else 'NO'} |")
+                     f"{'-' if r.valid is None else 'yes' if r.valid else 'NO'} | {'yes' if r.agrees else 'NO'} | "
+                     f"{explicit_text(r)} |")
     for r in rows:
         if not r.actions:
             continue
