@@ -1,0 +1,191 @@
+"""cpqplan.refine: continuous values, durations and a policy for qualitative plans (docs/refinement.md)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import cpqplan
+from cpqplan.model import constraints as C
+from cpqplan.model.problem import load_problem
+from cpqplan.plan import Plan
+from cpqplan.refine import Limits, Refiner, refine
+from cpqplan.semantics.witness import order
+from cpqplan.shipped import shipped_model
+
+TOL = 1e-6
+
+
+def _plan(name: str, scenario: str | None = None, **overrides) -> tuple[cpqplan.Problem, Plan]:
+    problem = load_problem(shipped_model(name), scenario, overrides=overrides or None)
+    result = cpqplan.solve(problem)
+    assert result.plan is not None
+    return problem, result.plan
+
+
+def _check_values(problem: cpqplan.Problem, plan: Plan, result) -> None:
+    """Every value in its planned interval, ordered by the planned directions, every active sum exact."""
+    model = problem.model
+    for t, state in enumerate(plan.states):
+        for q in model.quantities:
+            lo, hi = result.ranges[t][q.name]
+            v = result.value(t, q.name)
+            assert lo - TOL <= v <= hi + TOL, (t, q.name, v, lo, hi)
+            if lo != hi:  # open interval: strictly inside
+                assert (math.isinf(lo) or v > lo) and (math.isinf(hi) or v < hi), (t, q.name)
+        for rule in model.rules:
+            if rule.when.holds(lambda step, qi, s=state: s[qi]):
+                for con in rule.constraints:
+                    if isinstance(con, C.Sum):
+                        x, y, z = (model.quantities[r[1]].name for r in (con.x, con.y, con.z))
+                        si = [model.si_factors[r[1]] for r in (con.x, con.y, con.z)]
+                        lhs = si[0] * result.value(t, x) + si[1] * result.value(t, y)
+                        assert lhs == pytest.approx(si[2] * result.value(t, z), abs=1e-6)
+    for t in range(plan.length):
+        for q in model.quantities:
+            rel = order(plan.states[t][q.index][1], plan.states[t + 1][q.index][1])
+            a, b = result.value(t, q.name), result.value(t + 1, q.name)
+            if rel == "=":
+                assert a == pytest.approx(b, abs=1e-6)
+            elif rel == ">=":
+                assert b >= a - TOL
+            elif rel == "<=":
+                assert b <= a + TOL
+
+
+@pytest.mark.parametrize(("name", "scenario"), [("bathtub", "fill"), ("bathtub", "fill_to_top"),
+                                                ("two_tanks", "fill"), ("heater", None), ("ball", None)])
+def test_refinement_is_optimal_and_consistent(name: str, scenario: str | None) -> None:
+    problem, plan = _plan(name, scenario)
+    for objective in ("margin", "time"):
+        result = refine(plan, problem, objective=objective)
+        assert result.status == "optimal"
+        assert result.margin is not None and result.margin >= 0.01 - TOL
+        assert len(result.durations) == plan.length and all(d >= 0.1 - TOL for d in result.durations)
+        _check_values(problem, plan, result)
+
+
+def test_time_objective_is_not_slower_than_margin() -> None:
+    for name, scenario in (("ball", None), ("two_tanks", "fill")):
+        problem, plan = _plan(name, scenario)
+        refiner = Refiner(plan, problem)
+        margin, fastest = refiner.solve("margin"), refiner.solve("time")
+        assert fastest.total_duration <= margin.total_duration + 1e-6
+        assert margin.margin >= fastest.margin - 1e-6
+
+
+def test_ball_dynamics_follow_the_constant_acceleration() -> None:
+    """deriv(v, a) with a at its landmark -9.81: the rise from 10 m/s to rest takes exactly 10 / 9.81 s."""
+    problem, plan = _plan("ball")
+    result = refine(plan, problem)
+    assert result.rates_consistent
+    v, zero = problem.model.index["v"], 2 * problem.model.quantity("v").zero
+    rest = next(t for t, state in enumerate(plan.states) if state[v][0] == zero)
+    assert result.value(rest, "v") == pytest.approx(0.0, abs=1e-6)
+    assert sum(result.durations[:rest]) == pytest.approx(10 / 9.81, rel=1e-5)
+
+
+def test_resolve_with_a_new_parameter_value_reuses_the_dpp_problem() -> None:
+    problem, plan = _plan("bathtub", "fill")
+    refiner = Refiner(plan, problem)
+    assert refiner.problem.is_dpp()
+    before = refiner.solve()
+    top = plan.length
+    assert before.value(top, "level") == pytest.approx(50.0)
+    built = refiner.problem
+    refiner.update(load_problem(shipped_model("bathtub"), "fill", overrides={"tub_height": "40 cm"}).model)
+    after = refiner.solve()
+    assert refiner.problem is built
+    assert after.status == "optimal"
+    assert after.value(top, "level") == pytest.approx(40.0)
+    assert after.value(1, "level") == pytest.approx(20.0, abs=1e-3)  # the middle of (0, 40) at full margin
+
+
+def test_limits_change_without_rebuilding() -> None:
+    problem, plan = _plan("ball")
+    refiner = Refiner(plan, problem)
+    built = refiner.problem
+    slow = refiner.solve("time").total_duration
+    refiner.update(limits=Limits(t_min=0.4))
+    assert refiner.problem is built
+    assert refiner.solve("time").total_duration > slow
+
+
+def test_a_corrupted_state_names_the_broken_sum() -> None:
+    problem, plan = _plan("bathtub", "fill")
+    model = problem.model
+    last = list(plan.states[-1])
+    last[model.index["outflow"]] = (0, 0)  # outflow zero/std: netflow + outflow can no longer make the inflow
+    corrupt = Plan(model, [*plan.states[:-1], tuple(last)])
+    result = refine(corrupt, problem)
+    assert result.status == "infeasible" and result.values is None
+    labels = [v.group.label for v in result.infeasible]
+    assert f"sum inflow = netflow + outflow at state {plan.length}" in labels
+
+
+def test_impossible_limits_name_the_dynamics() -> None:
+    """The ball reaches its top after 10/9.81 s whatever happens; a 1 s minimum per transition cannot fit."""
+    problem, plan = _plan("ball")
+    result = refine(plan, problem, t_min=1.0)
+    assert result.status == "infeasible"
+    kinds = {v.group.kind for v in result.infeasible}
+    assert kinds & {"speed", "duration"}
+    assert all(v.slack > 0 for v in result.infeasible)
+
+
+def test_an_impossible_margin_floor_names_the_landmark_bounds() -> None:
+    problem, plan = _plan("bathtub", "fill")
+    result = refine(plan, problem, margin_floor=0.6)
+    assert result.status == "infeasible"
+    assert "landmark bounds" in {v.group.kind for v in result.infeasible}
+
+
+@pytest.fixture(scope="module")
+def negotiator():
+    problem = load_problem(shipped_model("negotiator_step"), "forward", overrides={"h_step": "20 cm"})
+    plan = cpqplan.solve(problem, engine="cpsat", workers=2, min_actions=True, max_horizon=40).plan
+    return problem, plan
+
+
+@pytest.mark.slow
+def test_negotiator_20cm_refines_to_a_policy(negotiator) -> None:
+    problem, plan = negotiator
+    result = refine(plan, problem, rates={"theta_f": 45.0})
+    assert result.status == "optimal" and result.rates_consistent
+    _check_values(problem, plan, result)
+    assert result.total_duration >= 200 / 10 - 1e-6  # 2 m at no more than 10 cm/s
+    model = problem.model
+    for action in result.policy.actions:
+        for name, sp in action.setpoints.items():
+            q = model.quantity(name)
+            known = [v for v in q.values if v is not None and math.isfinite(v)]
+            assert math.isfinite(sp.value) and min(known) - TOL <= sp.value <= max(known) + TOL
+            lo, hi = result.ranges[action.end][name]
+            if name != "v":  # a speed set-point is the action's average, inside the hull of its states' spans
+                assert lo - TOL <= sp.value <= hi + TOL
+        assert action.duration_range[0] <= action.duration + 1e-6 <= action.duration_range[1] + 2e-6
+    # fall prevention: the flipper tip rests on the top while the axle is higher than the front may drop
+    q_y, q_fy = model.index["pos_y"], model.index["pos_fy"]
+    hdrop, fh = 2 * model.quantity("pos_y").landmark_index("hdrop"), 2 * model.quantity("pos_fy").landmark_index("fh")
+    holding = [t for t, s in enumerate(plan.states) if s[q_fy][0] == fh and s[q_y][0] > hdrop]
+    assert holding
+    action = next(a for a in result.policy.actions if a.start <= holding[0] <= a.end)
+    target = action.setpoints["theta_f"].value
+    lo, hi = result.ranges[action.end]["theta_f"]  # a landmark (lo == hi) or an open interval
+    assert lo - TOL <= target <= hi + TOL and (lo == hi or lo < target < hi)
+
+
+@pytest.mark.slow
+def test_negotiator_qualitative_plan_is_numerically_infeasible() -> None:
+    """Without the numeric layer the planner may put the flipper tip at fxmax (320 cm) with the axle at the
+    step's face (100 cm): the refinement finds no numbers and names geometry sums."""
+    problem = load_problem(shipped_model("negotiator_step"), "forward", quantitative=False)
+    plan = cpqplan.solve(problem, engine="cpsat", workers=2, min_actions=True, max_horizon=40).plan
+    assert plan.witnesses is None
+    result = refine(plan, problem)
+    if result.status == "optimal":  # a different (numerically sound) qualitative plan: it must then be consistent
+        _check_values(problem, plan, result)
+        return
+    assert result.infeasible
+    assert any(v.group.kind == "sum" for v in result.infeasible)
