@@ -418,9 +418,11 @@ def generate_cmd(
 
 
 def _register_subcommands() -> None:
+    from .climb import climb_cmd
     from .experiment import experiment_app
 
     app.add_typer(experiment_app, name="experiment")
+    app.command("climb")(climb_cmd)
 
 
 _register_subcommands()

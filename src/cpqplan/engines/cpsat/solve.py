@@ -4,7 +4,8 @@
 the optimum), with any secondary terms weighted below one unit of the length (a lexicographic
 objective in one solve). ``plan_auto`` grows H until a plan appears (``linear``: H = 1, 2, ...; every smaller
 H proven infeasible, so the first plan is optimal; ``geometric``: H doubles, and the final solve
-minimises the length, which proves optimality the same way).
+minimises the length, which proves optimality the same way; the doubling is anchored at the
+horizon bound, e.g. 5, 10, 20, 40 for a bound of 40).
 """
 
 from __future__ import annotations
@@ -194,7 +195,17 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
                               {"engine": "cpsat", "horizons": tried,
                                "seconds": round(time.perf_counter() - began, 6)},
                               f"no plan of length <= {max_horizon}")
-        horizon = min(max_horizon, horizon + 1 if growth == "linear" else max(1, 2 * horizon))
+        horizon = horizon + 1 if growth == "linear" else _doubling_step(horizon, max_horizon)
+
+
+def _doubling_step(horizon: int, max_horizon: int) -> int:
+    """The next horizon of the geometric schedule: the smallest of max_horizon, ceil(max_horizon / 2),
+    ceil(max_horizon / 4), ... above ``horizon``. Anchored at the bound, the last solve is max_horizon itself
+    (a no-plan answer costs one solve there, not one at nearly the bound and one at it)."""
+    steps = [max_horizon]
+    while steps[-1] > 1 and -(-steps[-1] // 2) > horizon:
+        steps.append(-(-steps[-1] // 2))
+    return steps[-1]
 
 
 def count_plans(problem: Problem, length: int, *, options: SolverOptions | None = None,

@@ -1,0 +1,106 @@
+"""``cpqplan climb``: plan, refine and execute the Negotiator's step climb, and report."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+console = Console()
+EXECUTION_FAILED = 7  # the plan was executed and the robot did not reach the goal (README, exit codes)
+
+
+def climb_cmd(
+    step_height: Annotated[str, typer.Option(help="Step height: a number in cm, or with a unit (0.2m).")] = "20",
+    start: Annotated[str, typer.Option(help="The model's scenario: forward (facing the step) or reverse.")] = "forward",
+    quantitative: Annotated[bool, typer.Option("--quantitative/--qualitative",
+                                               help="Plan with the numeric layer (or qualitatively only).")] = True,
+    refine_plan: Annotated[bool, typer.Option("--refine/--no-refine",
+                                              help="Refine the plan's numbers (cvxpy) before executing.")] = True,
+    video: Annotated[Path | None, typer.Option(help="Write a GIF of the rollout here (headless rendering).")] = None,
+    plot: Annotated[Path | None, typer.Option(help="Write a plot of the rollout here (PNG).")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write plan.json, rollout.csv, rollout.json "
+                                              "and summary.json into this folder.")] = None,
+    model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
+    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers.")] = 2,
+    max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried.")] = 40,
+    max_time: Annotated[float, typer.Option(min=1, help="Simulated seconds before the rollout times out.")] = 120.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+) -> None:
+    """Plan -> refine -> execute the step climb in MuJoCo -> report (success or why not)."""
+    from cpqplan.climb import climb, height_text
+
+    from .app import _fail
+    from .render import actions_table
+
+    try:
+        height_text(step_height)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--step-height") from exc
+    if start not in ("forward", "reverse"):
+        raise typer.BadParameter(f"{start!r}: use forward or reverse", param_hint="--start")
+    try:
+        with console.status("planning, refining, executing...", spinner="dots"):
+            report = climb(step_height, start=start, quantitative=quantitative, model=model, workers=workers,
+                           max_horizon=max_horizon, refine_plan=refine_plan, max_time=max_time, record=video)
+    except Exception as exc:
+        _fail(exc)
+    summary = report.summary()
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        if report.plan is not None:
+            (out / "plan.json").write_text(json.dumps(report.plan.to_dict(report.status), indent=2) + "\n")
+        if report.rollout is not None:
+            report.rollout.to_csv(out / "rollout.csv")
+            report.rollout.to_json(out / "rollout.json")
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if plot is not None and report.rollout is not None:
+        report.rollout.plot(plot)
+    if as_json:
+        console.print_json(json.dumps(summary))
+    else:
+        _print(report, actions_table)
+    if report.plan is None:
+        raise typer.Exit(report.status.exit_code)
+    if not report.success:
+        raise typer.Exit(EXECUTION_FAILED)
+
+
+def _print(report, actions_table) -> None:
+    console.print(f"[bold]{report.status.value}[/bold]  {report.step_height} step, {report.start} start: "
+                  f"{report.approach}  (planned in {report.plan_seconds:.1f} s)", highlight=False)
+    if report.plan is None:
+        console.print("no plan, so nothing to execute")
+        return
+    table = actions_table(report.plan)
+    if table is not None:
+        console.print(table)
+    if report.refinement is not None:
+        ref = report.refinement
+        if ref.status == "optimal" and ref.policy is not None:
+            names = list(ref.policy.actions[0].setpoints)
+            points = Table(title=f"Refined set-points ({ref.total_duration:.1f} s planned)", header_style="bold")
+            for col in ("Action", *names, "duration"):
+                points.add_column(col, justify="right")
+            for a in ref.policy.actions:
+                points.add_row(str(a.number), *(f"{a.setpoints[n].value:.1f} {a.setpoints[n].unit}" for n in names),
+                               f"{a.duration:.1f} s")
+            console.print(points)
+        else:
+            console.print("refinement: numerically infeasible: " + ", ".join(v.group.label for v in ref.infeasible[:4])
+                          + " (executing with landmark set-points)", highlight=False)
+    r = report.rollout
+    view = Table(title="Execution (MuJoCo, closed loop)", header_style="bold")
+    for col in ("result", "time to goal", "actions reached", "peak pitch", "peak landing impact", "real time"):
+        view.add_column(col)
+    view.add_row("[green]goal[/]" if r.success else f"[red]{r.reason}[/]",
+                 "-" if r.time_to_goal is None else f"{r.time_to_goal:.1f} s",
+                 f"{r.last_action}/{len(report.plan.actions())}", f"{r.peak_pitch:.1f} deg",
+                 f"{r.peak_impact:.2f} m/s", f"{r.realtime_factor:.0f}x")
+    console.print(view)
+    planned = len({tuple(sorted(s.items())) for s in r.plan_states})
+    console.print(f"qualitative states: {planned} planned, {len(r.observed_states)} observed", highlight=False)

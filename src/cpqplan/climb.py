@@ -1,0 +1,89 @@
+"""The Negotiator end to end: plan, refine, execute closed-loop in MuJoCo, report.
+
+``climb("20")`` plans the step with CP-SAT (shortest, cheapest, fewest actions), refines the plan's
+numbers with cvxpy (``cpqplan.refine``), executes it on the simulated robot (``cpqplan.execute``) and
+returns a ``ClimbReport``: whether it reached the goal or why not, the time to the goal, and the
+planned against the observed qualitative states. No plan means no execution.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .domains.negotiator import classify
+from .execute import Rollout, execute
+from .model.problem import Problem, load_problem
+from .refine import Refinement, refine
+from .shipped import shipped_model
+from .solve import solve
+from .status import Status
+from .units import looks_like_quantity, parse_quantity
+
+
+@dataclass
+class ClimbReport:
+    step_height: str
+    start: str
+    quantitative: bool
+    status: Status  # the planner's
+    approach: str  # classify's label of the plan, "no climb" without one
+    plan_seconds: float
+    problem: Problem
+    plan: Any = None  # cpqplan.plan.Plan
+    refinement: Refinement | None = None
+    rollout: Rollout | None = None
+
+    @property
+    def success(self) -> bool:
+        return self.rollout is not None and self.rollout.success
+
+    def summary(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "step_height": self.step_height, "start": self.start, "quantitative": self.quantitative,
+            "plan_status": self.status.value, "plan_length": self.plan.length if self.plan else None,
+            "approach": self.approach, "plan_seconds": round(self.plan_seconds, 3), "success": self.success}
+        if self.refinement is not None:
+            out["refinement"] = {"status": self.refinement.status,
+                                 "total_duration_s": self.refinement.total_duration,
+                                 "infeasible": [v.group.label for v in self.refinement.infeasible][:10]}
+        if self.rollout is not None:
+            out["rollout"] = self.rollout.summary()
+        return out
+
+
+def height_text(text: str, unit: str = "cm") -> str:
+    """``20`` is 20 cm (the model's length unit); ``0.2m`` or ``200 mm`` keep their own unit."""
+    text = str(text).strip()
+    if not looks_like_quantity(text):
+        raise ValueError(f"{text!r} is not a length (e.g. 20, 20cm or 0.2m)")
+    quantity = parse_quantity(text)
+    if quantity.dimensionless:
+        return f"{quantity.magnitude:g} {unit}"
+    if not quantity.check("[length]"):
+        raise ValueError(f"{text!r} is not a length")
+    return text
+
+
+def climb(step_height: str, *, start: str = "forward", quantitative: bool = True, model: str | Path | None = None,
+          workers: int = 2, max_horizon: int = 40, refine_plan: bool = True, max_time: float = 120.0,
+          record: str | Path | None = None) -> ClimbReport:
+    """Plan, refine and execute the climb of a step of ``step_height`` (``height_text``)."""
+    path = Path(model) if model is not None else shipped_model("negotiator_step")
+    height = height_text(step_height)
+    problem = load_problem(path, start, overrides={"h_step": height}, quantitative=quantitative)
+    began = time.perf_counter()
+    result = solve(problem, engine="cpsat", workers=workers, min_actions=True, max_horizon=max_horizon)
+    report = ClimbReport(height, start, quantitative, result.status, classify(result.plan).label,
+                         time.perf_counter() - began, problem, result.plan)
+    if result.plan is None:
+        return report
+    values = None
+    if refine_plan:
+        report.refinement = refine(result.plan, problem)
+        if report.refinement.status == "optimal":
+            values = report.refinement.values
+    report.rollout = execute(result.plan, problem, max_time=max_time, record=record, values=values)
+    return report

@@ -1,0 +1,181 @@
+"""Observation -> qualitative state: magnitudes from numeric landmark values with tolerance bands, directions
+from a short finite-difference rate with a dead band.
+
+Why bands: a simulated quantity never sits *exactly* on a landmark (the contact is soft, the servo sags), so
+"at landmark k" means "within ``band`` of its value". The bands (in the quantity's unit) are
+
+- lengths (cm): 0.3 cm, a few mm: the robot's contact softness is ~0.002 cm, its chatter in skid turns ~0.02 cm,
+  and at the top track speed (10 cm/s) P moves 0.1 cm per 10 ms control tick, so a band is never jumped over;
+- angles (deg): 1.5 deg (pitch chatter is ±0.03 deg; the flipper servo sags ~1 deg under load);
+- heading hd (deg): 2 deg (a skid turn overshoots by ~1 deg);
+- velocity v (cm/s): 0.5 cm/s (5% of v_max).
+
+Directions come from the rate over the last ``window`` seconds (0.1 s) with a dead band of ``rate_band``
+(band per second times ``RATE_FACTOR``: 1 cm/s for lengths, 3 deg/s for angles, 5 cm/s² for v): below it the
+quantity is ``std``.
+
+Heights measured at a rounded end (P under the front roller, B under the rear one, T under the flipper tip,
+each r below its roller's centre along the *base* normal) sit r(1 - cos theta_b) above the contact point when
+the base is pitched (1.2 cm at 40 deg): ``rounded`` names them with r, and a landmark's band grows upwards by
+that much, so a flipper tip resting on the top reads "at h" whatever the pitch.
+
+A qualitative-only plan's model may lack landmark values; the robot's world always has numbers, so such a
+landmark takes the value of the same-named landmark of the model compiled (quantitatively) with the same
+parameters (`numeric_landmarks`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections import deque
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from ..model.compiled import CompiledModel, compile_model
+from ..model.quantity import Quantity
+
+State = tuple[tuple[int, int], ...]
+
+LENGTH_BAND = 0.3  # cm
+ANGLE_BAND = 1.5  # deg
+HEADING_BAND = 2.0  # deg
+SPEED_BAND = 0.5  # cm/s
+RATE_FACTOR = 3.0  # rate dead band = RATE_FACTOR * band per second (lengths: 0.9 cm/s)
+WINDOW = 0.1  # s, finite-difference window for directions
+
+
+def default_band(qty: Quantity) -> float:
+    """The tolerance band of a quantity from its unit (module docstring)."""
+    unit = qty.unit.replace(" ", "").lower()
+    if qty.name == "hd":
+        return HEADING_BAND
+    if unit in ("deg", "degree", "degrees"):
+        return ANGLE_BAND
+    if "/s" in unit or "/second" in unit or unit.endswith("/s"):
+        return SPEED_BAND
+    if unit in ("cm", "centimeter", "m", "mm"):
+        return LENGTH_BAND * {"cm": 1.0, "centimeter": 1.0, "m": 0.01, "mm": 10.0}[unit]
+    return max(qty.resolution, 1e-6) * 3
+
+
+def numeric_landmarks(model: CompiledModel) -> dict[str, tuple[float, ...]]:
+    """Every quantity's landmark values; unknown ones from the same model compiled with the same parameters.
+
+    Infinite landmarks stay infinite (they are never reached).
+    """
+    missing = [q for q in model.quantities if any(v is None for v in q.values)]
+    reference: CompiledModel | None = None
+    if missing:
+        overrides = {name: f"{value.magnitude} {value.units:~}" for name, value in model.parameters.items()}
+        reference = compile_model(model.spec, overrides, source=model.source)
+    out: dict[str, tuple[float, ...]] = {}
+    for q in model.quantities:
+        values: list[float] = []
+        for name, value in zip(q.landmarks, q.values, strict=True):
+            if value is None and reference is not None and reference.quantity(q.name).has_landmark(name):
+                ref = reference.quantity(q.name)
+                value = ref.values[ref.landmark_index(name)]
+            values.append(math.nan if value is None else float(value))
+        out[q.name] = tuple(values)
+    return out
+
+
+def magnitude_index(value: float, landmarks: Sequence[float], band: float, slack: float = 0.0) -> int:
+    """q = 2k when ``value`` is within ``band`` of landmark k (``band + slack`` above it), else the interval
+    (2k+1) that holds it.
+
+    Landmarks without a value (nan) are skipped; below the first / above the last landmark gives that landmark
+    (a qualitative state cannot leave its quantity space).
+    """
+    known = [(k, lv) for k, lv in enumerate(landmarks) if not math.isnan(lv)]
+    for k, lv in known:
+        if -band <= value - lv <= band + slack:
+            return 2 * k
+    if not known or value < known[0][1]:
+        return 2 * known[0][0] if known else 0
+    for (k, lv), (_, lv2) in itertools.pairwise(known):
+        if lv < value < lv2:
+            return 2 * k + 1  # with unknown landmarks in between: the first interval after landmark k
+    return 2 * known[-1][0]
+
+
+def direction(rate: float, dead_band: float) -> int:
+    """-1 / 0 / +1 from a rate with a dead band."""
+    if rate > dead_band:
+        return 1
+    if rate < -dead_band:
+        return -1
+    return 0
+
+
+@dataclass
+class RateEstimator:
+    """Finite difference over the last ``window`` seconds of one quantity's samples."""
+
+    window: float = WINDOW
+    samples: deque[tuple[float, float]] = field(default_factory=deque)
+
+    def update(self, t: float, value: float) -> float:
+        self.samples.append((t, value))
+        while len(self.samples) > 2 and t - self.samples[1][0] >= self.window:
+            self.samples.popleft()
+        t0, v0 = self.samples[0]
+        return 0.0 if t <= t0 else (value - v0) / (t - t0)
+
+
+@dataclass
+class Abstraction:
+    """Maps observations (model units) onto qualitative states of one compiled model, tick after tick."""
+
+    model: CompiledModel
+    bands: dict[str, float] = field(default_factory=dict)
+    rate_bands: dict[str, float] = field(default_factory=dict)
+    window: float = WINDOW
+    landmarks: dict[str, tuple[float, ...]] = field(default_factory=dict)
+    rounded: dict[str, float] = field(default_factory=dict)  # height quantity -> radius of its rounded end (cm)
+    pitch: str = "theta_b"
+    _rates: dict[str, RateEstimator] = field(default_factory=dict, repr=False)
+    rates: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.landmarks = {**numeric_landmarks(self.model), **self.landmarks}
+        for q in self.model.quantities:
+            self.bands.setdefault(q.name, default_band(q))
+            self.rate_bands.setdefault(q.name, RATE_FACTOR * self.bands[q.name])
+            self._rates[q.name] = RateEstimator(self.window)
+
+    @property
+    def names(self) -> list[str]:
+        return [q.name for q in self.model.quantities]
+
+    def magnitude(self, name: str, value: float, slack: float = 0.0) -> int:
+        return magnitude_index(value, self.landmarks[name], self.bands[name], slack)
+
+    def value_of(self, name: str, q: int) -> float:
+        """A representative value of magnitude q (the landmark, or an interval's midpoint)."""
+        lms = self.landmarks[name]
+        if q % 2 == 0:
+            return lms[q // 2]
+        return (lms[q // 2] + lms[q // 2 + 1]) / 2
+
+    def reset(self) -> None:
+        for est in self._rates.values():
+            est.samples.clear()
+        self.rates.clear()
+
+    def __call__(self, t: float, obs: Mapping[str, float]) -> State:
+        """The qualitative state of ``obs`` at time ``t`` (updates the rate estimates: call once per tick)."""
+        out = []
+        tilt = 1.0 - math.cos(math.radians(obs.get(self.pitch, 0.0)))
+        for q in self.model.quantities:
+            value = obs[q.name]
+            rate = self._rates[q.name].update(t, value)
+            self.rates[q.name] = rate
+            slack = self.rounded.get(q.name, 0.0) * tilt
+            out.append((self.magnitude(q.name, value, slack), direction(rate, self.rate_bands[q.name])))
+        return tuple(out)
+
+    def label(self, state: State) -> dict[str, str]:
+        names = {-1: "dec", 0: "std", 1: "inc"}
+        return {q.name: f"{q.label(m)}/{names[d]}" for q, (m, d) in zip(self.model.quantities, state, strict=True)}

@@ -1,0 +1,250 @@
+"""Plan -> per-action set-points and end conditions (`Policy`), a plain record a refinement stage can improve.
+
+For each action (a maximal run of constant control values, `Plan.actions`):
+
+- **set-points** from the action's qualitative control values: the track speed from ``v`` (0 at ``zero``, the
+  landmark value at ``vmax``/``vmin``, inside an interval the witness but at least a creep speed: CP-SAT picks
+  the interval's smallest integer, 1 cm/s, which would make a 1 m approach last 100 s), the heading from ``hd``
+  (a landmark's value; inside an interval the landmark its direction moves towards: a turn in place), the flipper
+  angle from ``theta_f`` (the witness at the action's last state, else the landmark value, else a point of the
+  interval on the side its direction moves to; kept 2 bands inside the interval so the abstraction sees it there);
+- **end condition**: the plan's last state of the action, ``states[end]``, on the non-control quantities whose
+  value differs from the state before the action (what the action is meant to achieve);
+- **arrive**: an action whose speed is zero but whose end condition needs the robot to move (a position target:
+  the quantity ``v`` is the derivative of, or a sum containing it) is the instant the plan *comes to rest* at that
+  condition: the executor creeps there, slowing down, and stops on arrival;
+- **expected duration** from the distance (witnesses or landmark values of the position quantity), the speed,
+  the flipper and heading changes at nominal rates, and a time-out of 3x that plus 10 s.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from ..model import constraints as C
+from ..model.compiled import CompiledModel
+from ..plan import Plan
+from .abstraction import Abstraction, numeric_landmarks
+
+CREEP = 5.0  # cm/s: inside an interval moving on (inc/std)
+SLOW_CREEP = 3.0  # cm/s: inside an interval slowing down (dec): the plan is about to stop
+FLIPPER_RATE = 90.0  # deg/s, nominal (the servo's rate limit in skills.py)
+TURN_RATE = 25.0  # deg/s, measured skid turn rate at 25 cm/s differential (docs/robot.md: 28 deg/s)
+TIMEOUT_FACTOR = 3.0
+TIMEOUT_SLACK = 10.0  # s
+
+
+@dataclass(frozen=True)
+class Target:
+    """One quantity of an end condition: reach magnitude ``magnitude`` (or pass it coming from ``before``)."""
+
+    name: str
+    index: int
+    magnitude: int
+    direction: int
+    before: int  # magnitude in the state before the action
+    before_direction: int
+    value: float  # numeric value of the target (witness or landmark / interval midpoint)
+    after: int | None = None  # magnitude in the plan's state after the action (None at the plan's end)
+
+    @property
+    def direction_only(self) -> bool:
+        return self.magnitude == self.before
+
+
+@dataclass(frozen=True)
+class Arrive:
+    """A position quantity to reach with the robot coming to rest: distance left = (value - x) / per_cm."""
+
+    name: str
+    value: float
+    per_cm: float  # how fast this quantity moves per cm of pos_x (c2x: 2)
+    sign: int  # +1: the quantity must grow
+
+
+@dataclass
+class ActionPolicy:
+    """What the executor does during one action and when the action is over."""
+
+    number: int
+    start: int
+    end: int
+    controls: dict[str, str]
+    speed: float  # cm/s, mean track speed along the robot (+ = forward), held during the action
+    heading: float  # deg, target hd
+    turn: int  # -1 / 0 / +1: the plan's hd direction (a turn in place towards ``heading``) or 0
+    turning: bool  # the plan changes hd in this action: turn (in place) until the end condition holds
+    flipper: float  # deg, target theta_f
+    flipper_direction: int
+    targets: list[Target] = field(default_factory=list)
+    arrive: list[Arrive] = field(default_factory=list)
+    arrive_speed: float = 0.0  # cm/s, signed, the creep towards an arrive target
+    expected_duration: float = 0.0  # s
+    timeout: float = 0.0  # s
+
+    @property
+    def moving(self) -> bool:
+        return abs(self.speed) > 0 or bool(self.arrive)
+
+
+@dataclass
+class Policy:
+    """Per-action set-points of one plan (index i = action number i + 1)."""
+
+    actions: list[ActionPolicy]
+    position: str  # the quantity whose derivative is the speed (pos_x)
+    speed_quantity: str  # v
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+
+def _deriv_pair(model: CompiledModel) -> tuple[str, str]:
+    """(position, velocity) of the model's deriv constraint on a control quantity."""
+    for rule in model.rules:
+        for con in rule.constraints:
+            if isinstance(con, C.Deriv) and model.quantities[con.y[1]].control:
+                return model.quantities[con.x[1]].name, model.quantities[con.y[1]].name
+    raise ValueError("the model has no deriv(position, control) constraint: nothing drives the robot")
+
+
+def _position_like(model: CompiledModel, position: str) -> dict[str, float]:
+    """Quantities that move with the position: itself (1) and sums containing it (x + y = z: z moves too)."""
+    out = {position: 1.0}
+    pi = model.index[position]
+    for rule in model.rules:
+        for con in rule.constraints:
+            if isinstance(con, C.Sum) and pi in (con.x[1], con.y[1]):
+                other = con.y[1] if con.x[1] == pi else con.x[1]
+                z = model.quantities[con.z[1]].name
+                # the base's far end and the tip move with the axle; P + B moves twice as fast
+                out[z] = 2.0 if model.quantities[other].name in out or z.startswith("c2") else 1.0
+    return out
+
+
+def _value(plan: Plan, lms: dict[str, tuple[float, ...]], state: int, name: str,
+           values: Sequence[Mapping[str, float]] | None = None) -> float:
+    """A quantity's number at a plan state: the refined value, else the witness, else the landmark value
+    (an interval's midpoint)."""
+    if values is not None:
+        return values[state][name]
+    qty = plan.model.quantity(name)
+    if plan.witnesses is not None:
+        return qty.to_value(plan.witnesses[state][qty.index])
+    q = plan.states[state][qty.index][0]
+    values = lms[name]
+    return values[q // 2] if q % 2 == 0 else (values[q // 2] + values[q // 2 + 1]) / 2
+
+
+def _interval_point(lo: float, hi: float, direction: int, margin: float) -> float:
+    """A point inside (lo, hi) on the side ``direction`` moves to (inc: 3/4, dec: 1/4, std: 1/2)."""
+    frac = {1: 0.75, -1: 0.25, 0: 0.5}[direction]
+    return min(max(lo + frac * (hi - lo), lo + margin), hi - margin)
+
+
+def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: float = CREEP,
+                  slow_creep: float = SLOW_CREEP, values: Sequence[Mapping[str, float]] | None = None) -> Policy:
+    """The `Policy` of ``plan`` (module docstring); ``abstraction`` supplies bands and landmark values;
+    ``values`` (per state, per quantity: a refinement's, `cpqplan.refine`) replace the plan's witnesses."""
+    model = plan.model
+    numeric = values is not None or plan.witnesses is not None
+
+    def num(state: int, name: str) -> float:
+        return _value(plan, lms, state, name, values)
+
+    abstraction = abstraction or Abstraction(model)
+    lms = numeric_landmarks(model)
+    position, vname = _deriv_pair(model)
+    movers = _position_like(model, position)
+    controls = set(model.controls)
+    vq, hq, fq = (model.quantity(n) for n in (vname, "hd", "theta_f"))
+    out: list[ActionPolicy] = []
+    previous_speed = 0.0
+    for action in plan.actions():
+        s, e = action.start, action.end
+        before = max(s - 1, 0)
+        state_e, state_b = plan.states[e], plan.states[before]
+        # --- heading
+        hmag, hdir = state_e[hq.index]
+        hvals = lms["hd"]
+        if hmag % 2 == 0:
+            heading = hvals[hmag // 2]
+        else:
+            lo_h, hi_h = hvals[hmag // 2], hvals[hmag // 2 + 1]
+            heading = (hi_h if hdir > 0 else lo_h) if hdir else (lo_h + hi_h) / 2
+        turn = hdir
+        # --- speed (world-x v -> track speed along the robot: v = s cos(hd))
+        vmag, vdir = state_e[vq.index]
+        vvals = lms[vname]
+        if vmag % 2 == 0:
+            v = vvals[vmag // 2]
+        else:
+            lo, hi = vvals[vmag // 2], vvals[vmag // 2 + 1]
+            sign = 1.0 if hi > 0 else -1.0
+            floor = slow_creep if vdir == -sign else creep
+            witness = abs(num(e, vname)) if numeric else 0.0
+            v = sign * min(max(witness, floor), max(abs(lo), abs(hi)))
+        cos_h = math.cos(math.radians(heading))
+        speed = 0.0 if abs(cos_h) < 0.5 else v / cos_h
+        # --- flipper
+        fmag, fdir = state_e[fq.index]
+        fvals = lms["theta_f"]
+        margin = 2 * abstraction.bands["theta_f"]
+        if fmag % 2 == 0:
+            flipper = fvals[fmag // 2]
+        else:
+            lo, hi = fvals[fmag // 2], fvals[fmag // 2 + 1]
+            if numeric:
+                flipper = num(e, "theta_f")
+                if fdir and e + 1 < len(plan.states):  # moving: aim where the plan's next state has it
+                    ahead = num(e + 1, "theta_f")
+                    if (ahead - flipper) * fdir > 0:
+                        flipper = ahead
+                flipper = min(max(flipper, lo + margin), hi - margin)
+            else:
+                flipper = _interval_point(lo, hi, fdir, margin)
+        # --- end condition
+        targets = []
+        for q in model.quantities:
+            if q.index in controls:
+                continue
+            (m, d), (mb, db) = state_e[q.index], state_b[q.index]
+            if (m, d) != (mb, db):
+                after = plan.states[e + 1][q.index][0] if e + 1 < len(plan.states) else None
+                targets.append(Target(q.name, q.index, m, d, mb, db, num(e, q.name), after))
+        # --- arrive: zero speed, but a position target to reach
+        arrive: list[Arrive] = []
+        arrive_speed = 0.0
+        if speed == 0.0 and turn == 0 and previous_speed != 0.0:
+            chosen = [t for t in targets if t.name == position and not t.direction_only]
+            chosen = chosen or [t for t in targets if t.name in movers and not t.direction_only]
+            for t in chosen[:1]:
+                grow = 1 if t.magnitude > t.before else -1
+                value = lms[t.name][t.magnitude // 2] if t.magnitude % 2 == 0 else t.value
+                arrive.append(Arrive(t.name, value, movers[t.name], grow))
+            if arrive:
+                arrive_speed = math.copysign(min(abs(previous_speed), slow_creep), previous_speed)
+        if speed == 0.0 and not arrive:
+            # standing (or turning in place): the model turns about P, the robot about a point ~25 cm behind it,
+            # so absolute positions are not what such an action achieves; its projections (sfx, sbx) are
+            targets = [t for t in targets if t.name not in movers]
+        # --- expected duration
+        dist = abs(num(e, position) - num(before, position))
+        moving_speed = abs(speed) or abs(arrive_speed)
+        t_move = dist / moving_speed if moving_speed > 0 else 0.0
+        t_flip = abs(num(e, "theta_f") - num(before, "theta_f")) / FLIPPER_RATE
+        t_turn = abs(num(e, "hd") - num(before, "hd")) / TURN_RATE
+        expected = t_move + t_flip + t_turn + 0.5
+        out.append(ActionPolicy(
+            number=action.number, start=s, end=e, controls=dict(action.controls), speed=speed, heading=heading,
+            turn=turn, turning=bool(turn) or state_e[hq.index] != state_b[hq.index], flipper=flipper,
+            flipper_direction=fdir, targets=targets, arrive=arrive,
+            arrive_speed=arrive_speed, expected_duration=expected,
+            timeout=TIMEOUT_FACTOR * expected + TIMEOUT_SLACK))
+        if speed != 0.0:
+            previous_speed = speed
+        elif not arrive:
+            previous_speed = 0.0 if turn else previous_speed
+    return Policy(out, position, vname)

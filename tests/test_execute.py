@@ -1,0 +1,180 @@
+"""Closed-loop execution (cpqplan.execute): abstraction, policy, and real climbs on the simulated robot."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import cpqplan
+from cpqplan.domains.negotiator import classify
+from cpqplan.execute import Abstraction, derive_policy, execute, magnitude_index
+from cpqplan.execute.abstraction import RateEstimator, direction, numeric_landmarks
+from cpqplan.model.problem import load_problem
+from cpqplan.shipped import shipped_model
+
+
+def _problem(h: str, scenario: str = "forward", quantitative: bool = True):
+    return load_problem(shipped_model("negotiator_step"), scenario, overrides={"h_step": h},
+                        quantitative=quantitative)
+
+
+def _solve(problem):
+    # one worker: CP-SAT is then deterministic, so each test executes the same plan on every run
+    return cpqplan.solve(problem, engine="cpsat", workers=1, min_actions=True, max_horizon=40)
+
+
+# --- abstraction ---------------------------------------------------------------------------------------
+LMS = (0.0, 20.0, 25.0, 110.0)  # pos_y at h_step = 20 cm
+
+
+@pytest.mark.parametrize(("value", "q"), [
+    (0.0, 0), (0.2, 0), (-0.2, 0), (0.5, 1), (10.0, 1), (19.6, 1), (19.8, 2), (20.0, 2), (20.29, 2),
+    (20.4, 3), (24.9, 4), (30.0, 5), (110.0, 6), (500.0, 6), (-5.0, 0)])
+def test_magnitude_at_near_between_landmarks(value, q):
+    assert magnitude_index(value, LMS, band=0.3) == q
+
+
+def test_rounded_end_slack_only_upwards():
+    # a tip resting on the top reads r(1 - cos pitch) high: 0.8 cm at 35 deg
+    assert magnitude_index(20.8, LMS, 0.3, slack=5 * (1 - math.cos(math.radians(35)))) == 2
+    assert magnitude_index(19.1, LMS, 0.3, slack=1.0) == 1
+
+
+def test_unknown_landmarks_are_skipped():
+    assert magnitude_index(50.0, (0.0, math.nan, 100.0), 0.3) == 1
+    assert magnitude_index(100.0, (0.0, math.nan, 100.0), 0.3) == 4
+
+
+def test_direction_from_rising_falling_flat_series():
+    for slope, expected in ((5.0, 1), (-5.0, -1), (0.0, 0), (0.5, 0)):
+        est = RateEstimator(window=0.1)
+        rng = np.random.default_rng(0)
+        for k in range(40):
+            t = 0.01 * k
+            rate = est.update(t, 10 + slope * t + rng.normal(0, 0.005))
+        assert direction(rate, 0.9) == expected, slope
+
+
+def test_abstraction_maps_an_observation():
+    problem = _problem("20 cm")
+    ab = Abstraction(problem.model)
+    obs = {q.name: 0.0 for q in problem.model.quantities}
+    obs.update(pos_x=100.1, pos_y=20.1, theta_f=-45.0, hd=0.4, v=0.2, sfx=30.0, sbx=-60.0, pos_bx=40.1,
+               c2x=140.2, pos_fx=130.1, pos_fy=20.1)
+    labels = ab.label(ab(0.0, obs))
+    assert labels["pos_x"] == "xs/std" and labels["pos_y"] == "h/std" and labels["theta_f"] == "m90..zero/std"
+    assert labels["hd"] == "fwd/std" and labels["v"] == "zero/std" and labels["pos_bx"] == "bx0..bxs/std"
+
+
+def test_qualitative_model_gets_numbers():
+    lms = numeric_landmarks(_problem("20 cm", quantitative=False).model)
+    assert lms["pos_y"] == (0.0, 20.0, 25.0, 110.0) and lms["c2x"][1] == 200.0
+
+
+# --- plans, computed once ------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def plans():
+    cases = {"f10": ("10 cm", "forward", True), "f20": ("20 cm", "forward", True),
+             "q20": ("20 cm", "forward", False)}
+    out = {}
+    for key, (h, scenario, quant) in cases.items():
+        problem = _problem(h, scenario, quant)
+        result = _solve(problem)
+        assert result.plan is not None, key
+        out[key] = (problem, result.plan)
+    return out
+
+
+@pytest.fixture(scope="module")
+def rollouts(plans):
+    return {key: execute(plan, problem, max_time=90.0) for key, (problem, plan) in plans.items()}
+
+
+@pytest.mark.slow
+def test_policy_has_one_finite_action_policy_per_action(plans):
+    problem, plan = plans["f10"]
+    policy = derive_policy(plan)
+    actions = plan.actions()
+    assert len(policy) == len(actions)
+    for act, ap in zip(actions, policy.actions, strict=True):
+        assert (ap.number, ap.start, ap.end) == (act.number, act.start, act.end)
+        assert all(math.isfinite(x) for x in (ap.speed, ap.heading, ap.flipper, ap.expected_duration, ap.timeout))
+        assert abs(ap.speed) <= 10.0 and -90 <= ap.flipper <= 90 and ap.timeout > ap.expected_duration
+        for t in ap.targets:
+            assert plan.states[act.end][t.index] == (t.magnitude, t.direction)
+            assert not problem.model.quantities[t.index].control
+    assert policy.actions[0].targets == []  # the first action is the start state itself
+    assert any(ap.speed > 0 for ap in policy.actions)
+    assert policy.actions[-1].arrive and policy.actions[-1].arrive[0].name == "pos_x"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", ["f10", "f20"])
+def test_forward_approach1_climbs_closed_loop(plans, rollouts, key):
+    problem, plan = plans[key]
+    assert classify(plan).label == "Approach 1 (fall prevention)"
+    r = rollouts[key]
+    assert r.success, (r.reason, r.last_action)
+    assert r.reason == "goal" and r.time_to_goal < 70.0
+    assert r.switches[-1][0] == len(plan.actions())  # every action was reached, in order
+    assert [a for a, _ in r.switches] == sorted(a for a, _ in r.switches)
+    s = r.series
+    assert abs(s["pos_x"][-1] - 200.0) < 0.5 and abs(s["theta_b"][-1]) < 1.5
+    h = float(problem.model.parameters["h_step"].to("cm").magnitude)
+    assert abs(s["pos_y"][-1] - h) < 0.5 and abs(s["pos_by"][-1] - h) < 0.5
+    assert r.peak_pitch < 60 and r.peak_roll < 5
+    assert len(r.observed_states) > 10
+    print(key, r.summary(), [labels["pos_x"] + " " + labels["pos_y"] for _, labels in r.observed_states][:60])
+
+
+@pytest.mark.slow
+def test_reverse_start_turns_in_place_then_climbs():
+    problem = _problem("20 cm", "reverse")
+    plan = _solve(problem).plan
+    assert plan is not None and classify(plan).initial_turn
+    r = execute(plan, problem, max_time=90.0)
+    assert r.success, (r.reason, r.last_action)
+    s = r.series
+    drive = r.skills.index("drive")
+    assert r.skills.index("turn") < drive
+    first_drive = int(np.argmax(s["skill"] == drive))
+    assert s["hd"][0] > 178 and s["hd"][first_drive] < 10  # turned from facing away to facing the step
+    assert np.max(np.abs(s["pos_x"][:first_drive])) < 60  # while turning, P stays near its start
+    assert r.time_to_goal < 80
+
+
+# Measured (docs/execution.md): the fall-prevention plan sets the front down at < 0.35 m/s. Executing a
+# qualitative-only plan is what the paper warns of: one such plan drives over the edge with the flippers up
+# and the front drops onto the top at ~0.9 m/s; the one CP-SAT returns with one worker asks for a pose the
+# numbers rule out (the base end at the top of its range while the base is level) and the robot never gets
+# there (action time-out). Either way it does not climb softly.
+IMPACT_MARGIN = 0.4  # m/s
+
+
+@pytest.mark.slow
+def test_fall_prevention_lowers_the_front_drop_impact(plans, rollouts):
+    assert not classify(plans["q20"][1]).fall_prevention and classify(plans["f20"][1]).fall_prevention
+    quant, qual = rollouts["f20"], rollouts["q20"]
+    print("fall prevention:", quant.summary(), "qualitative-only:", qual.summary())
+    assert quant.success and quant.peak_impact < IMPACT_MARGIN
+    if qual.success:
+        assert qual.peak_impact > quant.peak_impact + IMPACT_MARGIN
+        top = [i for i in qual.impacts if i.contact == "base_top"]
+        assert top and max(i.speed for i in top) == pytest.approx(qual.peak_impact)
+    else:
+        assert qual.reason.startswith("action time-out") and qual.last_action < len(plans["q20"][1].actions())
+
+
+@pytest.mark.slow
+def test_rollout_files(rollouts, tmp_path):
+    r = rollouts["f10"]
+    csv_path, json_path, png = r.to_csv(tmp_path / "r.csv"), r.to_json(tmp_path / "r.json"), r.plot(tmp_path / "r.png")
+    lines = csv_path.read_text().splitlines()
+    assert len(lines) == len(r.series["t"]) + 1 > 1000 and "pos_x" in lines[0].split(",")
+    data = json.loads(json_path.read_text())
+    assert data["success"] is True and len(data["switches"]) == len(r.switches)
+    assert len(data["plan_states"]) == len(r.plan_states) and data["observed_states"]
+    assert png.stat().st_size > 20_000 and png.read_bytes()[:4] == b"\x89PNG"
