@@ -5,7 +5,7 @@ For each row: the plan's status, length and approach, the median wall time over 
 ``cpqplan experiment table2``) and the process's peak resident memory afterwards. The design
 prototype took 9-45 s per configuration; the target is under 2 s each.
 
-    python benchmarks/bench_negotiator.py [--repeats 3] [--workers 2] [--json out.json]
+    python benchmarks/bench_negotiator.py [--repeats 3] [--workers 1] [--json out.json]
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from cpqplan.experiments.table2 import CONFIGURATIONS, run_row
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=1)
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--max-horizon", type=int, default=40)
     parser.add_argument("--json", dest="json_out", help="write the rows as JSON here")
     args = parser.parse_args()

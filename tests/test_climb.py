@@ -25,7 +25,8 @@ def test_a_height_that_is_not_a_length_is_refused(text):
         height_text(text)
 
 
-@pytest.mark.parametrize("args", [["--step-height", "high"], ["--step-height", "2 s"], ["--start", "sideways"]])
+@pytest.mark.parametrize("args", [["--step-height", "high"], ["--step-height", "2 s"], ["--start", "sideways"],
+                                  ["--video", "climb.avi"]])
 def test_bad_climb_flags_exit_2_and_write_nothing(args, tmp_path):
     result = runner.invoke(app, ["climb", *args, "--out", str(tmp_path / "out")])
     assert result.exit_code == 2, result.output
@@ -67,3 +68,16 @@ def test_no_plan_means_no_execution(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["plan_status"] == "UNSOLVABLE_INCOMPLETELY" and "rollout" not in summary
     assert not (tmp_path / "rollout.csv").exists()
+
+
+@pytest.mark.slow
+def test_the_50cm_approach2_plan_is_executed_and_its_failure_measured():
+    # DESIGN.md section 4: with 30 cm flippers the centre of mass cannot rise high enough to tip the base over
+    # a 50 cm top. The plan is Approach 2 and refines; the simulated robot does not get up (docs/execution.md).
+    report = climb("50", workers=1)
+    assert report.approach.startswith("Approach 2") and report.refinement.status == "optimal"
+    r = report.rollout
+    assert not r.success and r.reason.split(" ")[0] in ("tip-over", "action", "stuck", "fell", "fall", "left")
+    assert r.last_action >= 8  # it stood on its flippers and reversed onto the step before failing
+    print("50 cm:", r.reason, "last action", r.last_action, "of", len(report.plan.actions()),
+          "peak COM height", round(float(max(r.series["com_z"])), 3), "m")

@@ -25,7 +25,8 @@ def _plan(name: str, scenario: str | None = None, **overrides) -> tuple[cpqplan.
 
 
 def _check_values(problem: cpqplan.Problem, plan: Plan, result) -> None:
-    """Every value in its planned interval, ordered by the planned directions, every active sum exact."""
+    """Every value in its planned interval, ordered by the planned directions, every active sum within the
+    witness tolerance."""
     model = problem.model
     for t, state in enumerate(plan.states):
         for q in model.quantities:
@@ -38,10 +39,11 @@ def _check_values(problem: cpqplan.Problem, plan: Plan, result) -> None:
             if rule.when.holds(lambda step, qi, s=state: s[qi]):
                 for con in rule.constraints:
                     if isinstance(con, C.Sum):
-                        x, y, z = (model.quantities[r[1]].name for r in (con.x, con.y, con.z))
-                        si = [model.si_factors[r[1]] for r in (con.x, con.y, con.z)]
-                        lhs = si[0] * result.value(t, x) + si[1] * result.value(t, y)
-                        assert lhs == pytest.approx(si[2] * result.value(t, z), abs=1e-6)
+                        qs = [model.quantities[r[1]] for r in (con.x, con.y, con.z)]
+                        si = [model.si_factors[q.index] for q in qs]
+                        lhs = si[0] * result.value(t, qs[0].name) + si[1] * result.value(t, qs[1].name)
+                        tol = qs[0].resolution * si[0] + qs[1].resolution * si[1]  # one grid unit per operand
+                        assert abs(lhs - si[2] * result.value(t, qs[2].name)) <= tol + 1e-6
     for t in range(plan.length):
         for q in model.quantities:
             rel = order(plan.states[t][q.index][1], plan.states[t + 1][q.index][1])

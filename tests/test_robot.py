@@ -168,8 +168,8 @@ def test_open_loop_climb_onto_a_10_cm_step_with_raised_flippers() -> None:
     assert all(seen.values()), seen
 
 
-def test_render_writes_a_gif(tmp_path) -> None:
-    from cpqplan.robot.render import RenderUnavailable, record, write_gif
+def test_render_writes_a_gif_and_an_mp4(tmp_path) -> None:
+    from cpqplan.robot.render import RenderUnavailable, mp4_available, record, write_gif, write_mp4
 
     params, _ = _params(h_step="10 cm")
     world = build_world(params, Pose(x=0.7, theta_f=35.0))
@@ -187,3 +187,6 @@ def test_render_writes_a_gif(tmp_path) -> None:
 
     with Image.open(path) as gif:
         assert gif.n_frames == len(frames)
+    assert mp4_available()  # the imageio-ffmpeg dependency ships an ffmpeg binary
+    video = write_mp4(tmp_path / "robot.mp4", frames, fps=8)
+    assert video.stat().st_size > 5_000 and video.read_bytes()[4:8] == b"ftyp"

@@ -21,7 +21,8 @@ def climb_cmd(
                                                help="Plan with the numeric layer (or qualitatively only).")] = True,
     refine_plan: Annotated[bool, typer.Option("--refine/--no-refine",
                                               help="Refine the plan's numbers (cvxpy) before executing.")] = True,
-    video: Annotated[Path | None, typer.Option(help="Write a GIF of the rollout here (headless rendering).")] = None,
+    video: Annotated[Path | None, typer.Option(help="Write a video of the rollout here: .gif, or .mp4 where ffmpeg "
+                                                    "is installed (headless rendering).")] = None,
     plot: Annotated[Path | None, typer.Option(help="Write a plot of the rollout here (PNG).")] = None,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Write plan.json, rollout.csv, rollout.json "
                                               "and summary.json into this folder.")] = None,
@@ -41,6 +42,14 @@ def climb_cmd(
         height_text(step_height)
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint="--step-height") from exc
+    if video is not None:
+        from cpqplan.robot.render import mp4_available
+
+        kind = video.suffix.lower()
+        if kind not in (".gif", ".mp4") or (kind == ".mp4" and not mp4_available()):
+            raise typer.BadParameter(f"{video.name!r}: write a .gif" + ("" if mp4_available() else
+                                     " (.mp4 needs the ffmpeg program, which is not installed)"),
+                                     param_hint="--video")
     if start not in ("forward", "reverse"):
         raise typer.BadParameter(f"{start!r}: use forward or reverse", param_hint="--start")
     try:

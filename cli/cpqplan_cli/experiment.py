@@ -20,7 +20,8 @@ def table2_cmd(
                                               "folder.")] = None,
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model (default: the shipped "
                                                     "negotiator_step).")] = None,
-    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers.")] = 2,
+    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: deterministic, ties broken the same way "
+                                                     "every run).")] = 1,
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried (the 'no plan' bound).")] = 40,
     astar_timeout: Annotated[float, typer.Option(min=0, help="Also try the explicit A* (MaxQMD) with this time "
                                                             "budget per row, seconds (0: do not).")] = 10.0,
@@ -139,7 +140,7 @@ def heights_cmd(
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Write heights.csv, heights.json and "
                                               "heights.png into this folder.")] = None,
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
-    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers.")] = 2,
+    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: deterministic).")] = 1,
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried (the 'no plan' bound).")] = 40,
 ) -> None:
     """The answer against the step height: it must change only at the derived thresholds."""

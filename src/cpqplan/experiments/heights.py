@@ -68,7 +68,7 @@ def grid(start: float, stop: float, step: float, geometry: Geometry, *, either_s
     return sorted(h for h in heights if h > 0)
 
 
-def plan_height(height: float, geometry: Geometry, *, model: str | Path | None = None, workers: int = 2,
+def plan_height(height: float, geometry: Geometry, *, model: str | Path | None = None, workers: int = 1,
                 max_horizon: int = 40) -> HeightRow:
     path = Path(model) if model is not None else shipped_model("negotiator_step")
     problem = load_problem(path, "forward", overrides=geometry.overrides(height))
@@ -83,7 +83,7 @@ def plan_height(height: float, geometry: Geometry, *, model: str | Path | None =
 
 
 def sweep(heights: Iterable[float], geometry: Geometry = Geometry(), *, model: str | Path | None = None,
-          workers: int = 2, max_horizon: int = 40, on_row: Callable[[HeightRow], None] | None = None
+          workers: int = 1, max_horizon: int = 40, on_row: Callable[[HeightRow], None] | None = None
           ) -> list[HeightRow]:
     rows = []
     for height in heights:

@@ -81,9 +81,13 @@ class Row:
                 "agrees": self.agrees, "valid": self.valid, "actions": self.actions, "explicit": self.explicit}
 
 
-def run_row(config: Configuration, *, model: str | Path | None = None, workers: int = 2,
+def run_row(config: Configuration, *, model: str | Path | None = None, workers: int = 1,
             max_horizon: int = 40, astar_timeout: float | None = None) -> Row:
-    """Plan one configuration with CP-SAT and, given a time budget, with the explicit A* (MaxQMD)."""
+    """Plan one configuration with CP-SAT and, given a time budget, with the explicit A* (MaxQMD).
+
+    One worker by default: CP-SAT is then deterministic, so ties between equally cheap plans are broken
+    the same way on every run. In the qualitative reverse row some tied plans rest the flipper tip on
+    the top under a raised front, a fall-prevention state that qualitatively serves no purpose."""
     path = Path(model) if model is not None else shipped_model("negotiator_step")
     overrides = {"h_step": config.step_height} if config.step_height else {}
     problem = load_problem(path, config.start, overrides=overrides, quantitative=config.quantitative)
@@ -113,7 +117,7 @@ def explicit_text(row: Row) -> str:
     return f"{e['classification']}, {e['length']} transitions, {e['expanded']} expansions, {e['seconds']:.1f} s"
 
 
-def run_table2(*, model: str | Path | None = None, workers: int = 2, max_horizon: int = 40,
+def run_table2(*, model: str | Path | None = None, workers: int = 1, max_horizon: int = 40,
                astar_timeout: float | None = None, configurations: Sequence[Configuration] = CONFIGURATIONS,
                on_row: Callable[[Row], None] | None = None) -> list[Row]:
     rows = []

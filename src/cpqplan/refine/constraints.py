@@ -87,7 +87,8 @@ def directions(L: Layout) -> list[Block]:
 
 
 def relations(L: Layout) -> list[Block]:
-    """(3) The enforced sum and minus constraints as linear equalities (in SI, scaled), the function envelopes
+    """(3) The enforced sum and minus constraints as linear equalities within the witness tolerance (in SI,
+    scaled), the function envelopes
     as linear inequalities. ``mult``, ``deriv`` (see ``dynamics``), ``require`` and correspondences add
     nothing here: mult's sign rule is already in the magnitudes (docs/refinement.md, "mult")."""
     out = []
@@ -102,19 +103,29 @@ def relations(L: Layout) -> list[Block]:
             if isinstance(con, C.Sum):
                 (x, y, z), scale = (con.x[1], con.y[1], con.z[1]), max(si[con.x[1]], si[con.y[1]], si[con.z[1]])
                 expr = (si[x] * L.x[t, x] + si[y] * L.x[t, y] - si[z] * L.x[t, z]) / scale
+                tol = _tolerance(L, (x, y)) / scale
                 out.append(Block(Group("sum", f"sum {names[z]} = {names[x]} + {names[y]} at state {t}", state=t),
-                                 eq=[expr]))
+                                 ge=[tol - expr, tol + expr]))
             elif isinstance(con, C.Minus):
                 x, y = con.x[1], con.y[1]
                 expr = (si[x] * L.x[t, x] + si[y] * L.x[t, y]) / max(si[x], si[y])
+                tol = _tolerance(L, (x,)) / max(si[x], si[y])
                 out.append(Block(Group("minus", f"minus {names[y]} = -{names[x]} at state {t}", state=t),
-                                 eq=[expr]))
+                                 ge=[tol - expr, tol + expr]))
             elif isinstance(con, C.Function) and (t, key) in L.envelope_index:
                 i0, i1 = L.envelope_index[(t, key)]
                 expr = L.env_c[i0:i1] - L.env_a[i0:i1] * L.x[t, con.x[1]] - L.env_b[i0:i1] * L.x[t, con.y[1]]
                 out.append(Block(Group("function", f"function {names[con.y[1]]} = f({names[con.x[1]]}) envelope "
                                                    f"at state {t}", state=t), ge=[expr]))
     return out
+
+
+def _tolerance(L: Layout, operands: tuple[int, ...]) -> float:
+    """The witness semantics' slack of a sum or minus: one resolution unit per operand, in SI
+    (docs/semantics.md, "Witness semantics"). Landmark values rounded to the grid need it: without it a
+    plan whose witnesses are valid can be numerically infeasible here."""
+    qs, si = L.model.quantities, L.model.si_factors
+    return float(sum(qs[i].resolution * si[i] for i in operands))
 
 
 def pairs(L: Layout) -> list[Block]:

@@ -119,13 +119,26 @@ def write_gif(path: str | Path, frames: Sequence[np.ndarray], fps: float = 20.0)
     return path
 
 
+def _ffmpeg() -> str | None:
+    """The ffmpeg program: the one on PATH, else the binary the imageio-ffmpeg package ships."""
+    found = shutil.which("ffmpeg")
+    if found is None:
+        try:
+            import imageio_ffmpeg
+
+            found = imageio_ffmpeg.get_ffmpeg_exe()
+        except (ImportError, RuntimeError):
+            return None
+    return found
+
+
 def mp4_available() -> bool:
-    return shutil.which("ffmpeg") is not None
+    return _ffmpeg() is not None
 
 
 def write_mp4(path: str | Path, frames: Sequence[np.ndarray], fps: float = 20.0) -> Path:
-    """Encode with the ffmpeg binary (raw frames on stdin); raises RuntimeError if ffmpeg is not installed."""
-    ffmpeg = shutil.which("ffmpeg")
+    """Encode with ffmpeg (raw frames on stdin); raises RuntimeError if there is no ffmpeg."""
+    ffmpeg = _ffmpeg()
     if ffmpeg is None:
         raise RuntimeError("ffmpeg not found: write a GIF instead")
     path = Path(path)
