@@ -146,26 +146,30 @@ def test_reverse_start_turns_in_place_then_climbs():
     assert r.time_to_goal < 80
 
 
-# Measured (docs/execution.md): the fall-prevention plan sets the front down at < 0.35 m/s. Executing a
-# qualitative-only plan is what the paper warns of: one such plan drives over the edge with the flippers up
-# and the front drops onto the top at ~0.9 m/s; the one CP-SAT returns with one worker asks for a pose the
-# numbers rule out (the base end at the top of its range while the base is level) and the robot never gets
-# there (action time-out). Either way it does not climb softly.
+# Measured (docs/execution.md): the fall-prevention plan sets the front down at < 0.35 m/s. Qualitative-only plans
+# (no fall-prevention action) differ with the solver's seed; those that get the robot over the edge drop the front
+# onto the top at 0.7-1.1 m/s, and the others ask for poses the numbers rule out and time out.
 IMPACT_MARGIN = 0.4  # m/s
+SEEDS = range(6)
 
 
 @pytest.mark.slow
-def test_fall_prevention_lowers_the_front_drop_impact(plans, rollouts):
-    assert not classify(plans["q20"][1]).fall_prevention and classify(plans["f20"][1]).fall_prevention
-    quant, qual = rollouts["f20"], rollouts["q20"]
-    print("fall prevention:", quant.summary(), "qualitative-only:", qual.summary())
+def test_qualitative_only_plans_land_harder_than_fall_prevention(plans, rollouts):
+    quant = rollouts["f20"]
+    assert classify(plans["f20"][1]).fall_prevention
     assert quant.success and quant.peak_impact < IMPACT_MARGIN
-    if qual.success:
-        assert qual.peak_impact > quant.peak_impact + IMPACT_MARGIN
-        top = [i for i in qual.impacts if i.contact == "base_top"]
-        assert top and max(i.speed for i in top) == pytest.approx(qual.peak_impact)
-    else:
-        assert qual.reason.startswith("action time-out") and qual.last_action < len(plans["q20"][1].actions())
+    problem = plans["q20"][0]
+    impacts, soft_climbs = [], 0
+    for seed in SEEDS:
+        plan = cpqplan.solve(problem, engine="cpsat", workers=1, seed=seed, min_actions=True, max_horizon=40).plan
+        assert not classify(plan).fall_prevention
+        r = execute(plan, problem, max_time=90.0)
+        impacts.append(round(r.peak_impact, 2))
+        soft_climbs += r.success and r.peak_impact < quant.peak_impact + IMPACT_MARGIN
+        print(f"seed {seed}: {r.reason}, peak landing impact {r.peak_impact:.2f} m/s")
+    print("fall prevention:", round(quant.peak_impact, 2), "qualitative-only:", impacts)
+    assert soft_climbs == 0  # no qualitative-only plan climbs as softly
+    assert sum(i > quant.peak_impact + IMPACT_MARGIN for i in impacts) >= len(SEEDS) // 2
 
 
 @pytest.mark.slow
