@@ -274,7 +274,7 @@ class Compilation:
                 self.m.add(self.w[t + 1][x] >= self.w[t][x]).only_enforce_if([dec0.Not(), dec1.Not()])
                 self.m.add(self.w[t + 1][x] <= self.w[t][x]).only_enforce_if([inc0.Not(), inc1.Not()])
                 self.m.add(self.w[t + 1][x] == self.w[t][x]).only_enforce_if(self.done[t])
-            for key in set(self._active_keys[t]) & set(self._active_keys[t + 1]):
+            for key in [k for k in self._active_keys[t] if k in self._active_keys[t + 1]]:  # a fixed order
                 if key[0] not in ("M", "C"):
                     continue
                 both = self.and_lit([self._any(self._active_keys[t][key]), self._any(self._active_keys[t + 1][key])])

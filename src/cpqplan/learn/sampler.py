@@ -1,0 +1,302 @@
+"""Metropolis–Hastings over a `PolicySpace` (docs/learning.md).
+
+``K`` chains. Round 0 evaluates the start: with ``start="policy"`` (or ``"centre"``) one trial, the derived
+(refined) policy's point, which every chain adopts; with ``start="random"`` one uniform point per chain. Each
+later round, every chain ``k`` draws from its own generator a proposal
+
+    y = reflect(x_k + step · width ⊙ N(0, I))          (fixed, zero-width parameters stay put)
+
+and a uniform ``u``; the proposal is accepted when ``log u < (R(y) − R(x_k)) / temperature``. The Gaussian
+proposal is symmetric and reflection at the bounds keeps it so, so the chains sample ``exp(R / T)`` restricted
+to the box. Defaults: ``step`` 0.1 of each range, ``temperature`` 5 reward points (a proposal 5 points worse
+is accepted with probability 1/e; the reward's failure scale is 0..60, reward.py).
+
+**Trial order.** The trials of a round are counted chain 0, chain 1, ..., chain K−1; the run stops at the
+first success (``stop_at_success``) or when ``budget`` trials are counted. Rollouts are deterministic
+(MuJoCo), so a seed gives the same trial sequence whether a round's proposals are evaluated one by one
+(``workers=1``, lazily: nothing after a success is simulated) or together in a process pool. Proposals drawn
+but not counted (the budget or a success ended the round) are undrawn: the chain's generator is restored to
+its state before the round, so a resumed run draws them again.
+
+**Resume.** `Sampler.state_dict` / `save` hold the chains' points, rewards and generator states, the trial
+count, the history and the best point, as JSON; `Sampler.load` continues exactly where ``save`` stopped.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .reward import reward_parts
+from .space import PolicySpace
+
+TEMPERATURE = 5.0
+STEP = 0.1
+STARTS = ("policy", "centre", "random")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """What a trial's rollout gives the sampler (the rollout itself stays in the worker)."""
+
+    reward: float
+    success: bool
+    reason: str
+    last_action: int
+    reached: float  # cm, largest pos_x
+    time_to_goal: float | None
+    peak_pitch: float
+    peak_impact: float
+    sim_time: float
+    wall_time: float
+
+
+# --------------------------------------------------------------------------- evaluation of rollouts
+
+_CONTEXT: dict[str, Any] = {}
+
+
+def _set_context(context: dict[str, Any]) -> None:
+    """Per process: the plan, problem, space, robot and limits (a pool's initializer; cached once)."""
+    _CONTEXT.clear()
+    _CONTEXT.update(context)
+
+
+def _evaluate(x: Sequence[float]) -> Evaluation:
+    from ..execute import execute
+
+    ctx = _CONTEXT
+    space: PolicySpace = ctx["space"]
+    began = time.perf_counter()
+    rollout = execute(ctx["plan"], ctx["problem"], policy=space.policy(x), params=ctx["robot"],
+                      max_time=ctx["max_time"])
+    parts = reward_parts(rollout, n_actions=len(space.base), x0=ctx["x0"], x_goal=ctx["x_goal"],
+                         max_time=ctx["max_time"])
+    pos = rollout.series.get("pos_x")
+    return Evaluation(parts.total, bool(rollout.success), rollout.reason, int(rollout.last_action),
+                      float(pos.max()) if pos is not None and len(pos) else ctx["x0"], rollout.time_to_goal,
+                      float(rollout.peak_pitch), float(rollout.peak_impact), float(rollout.duration),
+                      time.perf_counter() - began)
+
+
+class RolloutEvaluator:
+    """Evaluates parameter vectors by closed-loop rollouts, serially (``workers=1``) or in a process pool.
+
+    The context (plan, problem, space, robot) is sent to each worker once, by the pool's initializer, and
+    cached there for every later rollout (plans, problems and `RobotParams` pickle)."""
+
+    def __init__(self, plan: Any, problem: Any, space: PolicySpace, robot: Any, *, max_time: float = 60.0,
+                 workers: int = 1) -> None:
+        self.context = {"plan": plan, "problem": problem, "space": space, "robot": robot, "max_time": max_time,
+                        "x0": robot.x0 * 100, "x_goal": robot.x_goal * 100}
+        self.workers = max(1, int(workers))
+        self.pool: ProcessPoolExecutor | None = None
+        self.evaluations = 0
+        if self.workers > 1:
+            self.pool = ProcessPoolExecutor(self.workers, initializer=_set_context, initargs=(self.context,))
+
+    @property
+    def parallel(self) -> bool:
+        return self.pool is not None
+
+    def __call__(self, xs: Sequence[Sequence[float]]) -> list[Evaluation]:
+        xs = [list(map(float, x)) for x in xs]
+        self.evaluations += len(xs)
+        if self.pool is None:
+            _set_context(self.context)
+            return [_evaluate(x) for x in xs]
+        return list(self.pool.map(_evaluate, xs))
+
+    def close(self) -> None:
+        if self.pool is not None:
+            self.pool.shutdown()
+            self.pool = None
+
+    def __enter__(self) -> RolloutEvaluator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+# --------------------------------------------------------------------------- the sampler
+
+Evaluate = Callable[[Sequence[Sequence[float]]], list[Evaluation]]
+
+
+@dataclass
+class Trial:
+    trial: int  # 1-based, in the fixed interleaved order
+    round: int
+    chain: int  # -1: the shared start point of round 0
+    reward: float
+    success: bool
+    accepted: bool
+    reason: str
+    last_action: int
+    reached: float
+    x: list[float]
+
+
+class Sampler:
+    """K Metropolis–Hastings chains over ``space`` (module docstring)."""
+
+    def __init__(self, space: PolicySpace, *, chains: int = 4, seed: int = 0, temperature: float = TEMPERATURE,
+                 step: float = STEP, start: str = "policy", stop_at_success: bool = True) -> None:
+        if start not in STARTS:
+            raise ValueError(f"start must be one of {STARTS}")
+        if chains < 1 or temperature <= 0 or step <= 0:
+            raise ValueError("chains >= 1, temperature > 0 and step > 0 are required")
+        self.space = space
+        self.n_chains = chains
+        self.seed = seed
+        self.temperature = temperature
+        self.step = step
+        self.start = start
+        self.stop_at_success = stop_at_success
+        self.rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(chains)]
+        self.points: list[list[float] | None] = [None] * chains
+        self.rewards: list[float | None] = [None] * chains
+        self.round = 0
+        self.next_chain = 0  # the first chain of the current round not yet counted (a run ended mid-round)
+        self.trials: list[Trial] = []
+        self.success_trial: int | None = None
+        self.wall_time = 0.0
+        self.evaluations = 0
+
+    # ----- bookkeeping
+    @property
+    def count(self) -> int:
+        return len(self.trials)
+
+    @property
+    def done(self) -> bool:
+        return self.stop_at_success and self.success_trial is not None
+
+    @property
+    def best(self) -> Trial | None:
+        return max(self.trials, key=lambda t: t.reward, default=None)
+
+    @property
+    def rewards_history(self) -> list[float]:
+        return [t.reward for t in self.trials]
+
+    # ----- one round's proposals
+    def _proposals(self) -> list[tuple[int, list[float], float]]:
+        """(chain, point, log u) in counting order."""
+        space = self.space
+        if self.round == 0:
+            if self.start == "random":
+                return [(k, space.uniform(self.rngs[k]).tolist(), 0.0) for k in range(self.next_chain, self.n_chains)]
+            x = space.initial() if self.start == "policy" else space.centre()
+            return [(-1, x.tolist(), 0.0)]
+        width = space.width
+        out = []
+        for k in range(self.next_chain, self.n_chains):
+            rng = self.rngs[k]
+            noise = rng.standard_normal(len(space))
+            u = rng.random()
+            y = space.reflect(np.asarray(self.points[k]) + self.step * width * noise)
+            out.append((k, y.tolist(), -math.inf if u <= 0 else math.log(u)))
+        return out
+
+    def _count(self, chain: int, x: list[float], log_u: float, ev: Evaluation) -> None:
+        if chain < 0:  # the shared start: every chain begins there
+            self.points = [list(x) for _ in range(self.n_chains)]
+            self.rewards = [ev.reward] * self.n_chains
+            accepted = True
+        elif self.points[chain] is None:  # a random start
+            self.points[chain], self.rewards[chain] = list(x), ev.reward
+            accepted = True
+        else:
+            accepted = log_u < (ev.reward - self.rewards[chain]) / self.temperature
+            if accepted:
+                self.points[chain], self.rewards[chain] = list(x), ev.reward
+        self.trials.append(Trial(self.count + 1, self.round, chain, ev.reward, ev.success, bool(accepted),
+                                 ev.reason, ev.last_action, ev.reached, list(x)))
+        if ev.success and self.success_trial is None:
+            self.success_trial = self.count
+
+    def run(self, evaluate: Evaluate, budget: int) -> Sampler:
+        """Count trials until ``budget`` (in total, earlier runs included) or the first success."""
+        began = time.perf_counter()
+        lazy = not getattr(evaluate, "parallel", False)
+        while not self.done and self.count < budget:
+            saved = [rng.bit_generator.state for rng in self.rngs]
+            proposals = self._proposals()
+            take = proposals[:budget - self.count]
+            counted = 0
+            if lazy:
+                for chain, x, log_u in take:
+                    ev = evaluate([x])[0]
+                    self.evaluations += 1
+                    self._count(chain, x, log_u, ev)
+                    counted += 1
+                    if self.done:
+                        break
+            else:
+                evs = evaluate([x for _, x, _ in take])
+                self.evaluations += len(take)
+                for (chain, x, log_u), ev in zip(take, evs, strict=True):
+                    self._count(chain, x, log_u, ev)
+                    counted += 1
+                    if self.done:
+                        break
+            if counted < len(proposals):  # undraw what was not counted: a resumed run draws it again
+                first = proposals[counted][0]
+                for k in range(max(first, 0), self.n_chains):
+                    self.rngs[k].bit_generator.state = saved[k]
+                self.next_chain = max(first, 0)
+                break
+            self.round += 1
+            self.next_chain = 0
+        self.wall_time += time.perf_counter() - began
+        return self
+
+    # ----- persistence
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "version": 1, "names": self.space.names, "with_plan": self.space.with_plan,
+            "chains": self.n_chains, "seed": self.seed, "temperature": self.temperature, "step": self.step,
+            "start": self.start, "stop_at_success": self.stop_at_success, "round": self.round,
+            "next_chain": self.next_chain,
+            "points": self.points, "rewards": self.rewards,
+            "rng_states": [rng.bit_generator.state for rng in self.rngs],
+            "success_trial": self.success_trial, "trials": [asdict(t) for t in self.trials],
+            "wall_time": self.wall_time, "evaluations": self.evaluations,
+        }
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.write_text(json.dumps(self.state_dict()))
+        return path
+
+    @classmethod
+    def from_state(cls, space: PolicySpace, state: dict[str, Any]) -> Sampler:
+        if state.get("names") != space.names:
+            raise ValueError("the saved sampler belongs to another policy space")
+        s = cls(space, chains=state["chains"], seed=state["seed"], temperature=state["temperature"],
+                step=state["step"], start=state["start"], stop_at_success=state["stop_at_success"])
+        s.round = state["round"]
+        s.next_chain = state.get("next_chain", 0)
+        s.points = [None if p is None else [float(v) for v in p] for p in state["points"]]
+        s.rewards = [None if r is None else float(r) for r in state["rewards"]]
+        for rng, st in zip(s.rngs, state["rng_states"], strict=True):
+            rng.bit_generator.state = st
+        s.success_trial = state["success_trial"]
+        s.trials = [Trial(**t) for t in state["trials"]]
+        s.wall_time = state.get("wall_time", 0.0)
+        s.evaluations = state.get("evaluations", 0)
+        return s
+
+    @classmethod
+    def load(cls, space: PolicySpace, path: str | Path) -> Sampler:
+        return cls.from_state(space, json.loads(Path(path).read_text()))

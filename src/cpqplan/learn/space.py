@@ -1,0 +1,255 @@
+"""The parameter space of a plan's policy (docs/learning.md).
+
+Per action of the derived `Policy` (``cpqplan.execute.derive_policy``) the space has
+
+- ``speed``: the track speed set-point (cm/s); for an *arrive* action (zero speed, a position to reach) the
+  creep speed ``arrive_speed`` instead, which is what the executor commands there;
+- ``flipper``: the flipper target angle (deg);
+- ``heading``: the heading target (deg), only for actions that turn;
+- ``duration`` (optional, ``durations=True``): the expected duration (s); the executor uses only the
+  time-out derived from it (``TIMEOUT_FACTOR * duration + TIMEOUT_SLACK``), so it bounds the action rather
+  than steering it.
+
+**With the plan** every parameter ranges over what the plan allows for its control over the action: the hull
+of the numeric intervals of the control's magnitudes in the action's states (a refinement's ``ranges``, or the
+landmark values of the plan's magnitudes), shrunk at each end by ``margin`` (a fraction of the width, 2 %)
+so a value never sits on a landmark the plan does not visit. A control at a landmark (``v = zero``,
+``theta_f = zero``) gives a zero-width, fixed parameter. The speed range is v's converted to a track speed
+(``v / cos hd``). The arrive speed ranges over v's values from the state before the action on (the plan's
+approach speed) but at least the skill's minimum creep. Durations range over the refinement's
+``duration_range`` (capped at ``DURATION_CAP``).
+
+**Without the plan** (the baseline arm) every parameter of every action ranges over the control's full
+physical range: speed −v_max..v_max, flipper −180..180 deg, heading 0..180 deg, duration 0..``DURATION_CAP``.
+The set of parameters is the same in both arms (one layout), only the ranges differ.
+
+A parameter vector maps to a `Policy` with `dataclasses.replace` on the derived policy's `ActionPolicy`
+records (`PolicySpace.policy`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from ..execute import Policy, derive_policy
+from ..execute.abstraction import numeric_landmarks
+from ..execute.policy import TIMEOUT_FACTOR, TIMEOUT_SLACK
+from ..execute.skills import ARRIVE_MIN
+
+MARGIN = 0.02  # fraction of a range's width cut off each end
+FLIPPER_RANGE = (-180.0, 180.0)  # deg, the hinge turns all the way round
+HEADING_RANGE = (0.0, 180.0)  # deg, hd is |yaw|
+DURATION_CAP = 60.0  # s, the longest expected duration of one action either arm may choose
+FIELDS = ("speed", "arrive_speed", "flipper", "heading", "duration")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One coordinate of the space: ``field`` of action ``index`` (0-based; action number ``index + 1``)."""
+
+    index: int
+    field: str  # one of FIELDS
+    low: float
+    high: float
+    initial: float  # the derived policy's value, clipped into [low, high]
+
+    @property
+    def name(self) -> str:
+        return f"a{self.index + 1}.{self.field}"
+
+    @property
+    def width(self) -> float:
+        return self.high - self.low
+
+    @property
+    def free(self) -> bool:
+        return self.width > 0
+
+
+@dataclass
+class PolicySpace:
+    """Parameters of one plan's policy; ``base`` is the derived policy the vectors modify."""
+
+    base: Policy
+    parameters: tuple[Parameter, ...]
+    with_plan: bool
+
+    def __len__(self) -> int:
+        return len(self.parameters)
+
+    @property
+    def names(self) -> list[str]:
+        return [p.name for p in self.parameters]
+
+    @property
+    def low(self) -> np.ndarray:
+        return np.array([p.low for p in self.parameters])
+
+    @property
+    def high(self) -> np.ndarray:
+        return np.array([p.high for p in self.parameters])
+
+    @property
+    def width(self) -> np.ndarray:
+        return self.high - self.low
+
+    @property
+    def free(self) -> np.ndarray:
+        return self.width > 0
+
+    def initial(self) -> np.ndarray:
+        """The derived (refined) policy's point, clipped into the space."""
+        return np.array([p.initial for p in self.parameters])
+
+    def centre(self) -> np.ndarray:
+        return (self.low + self.high) / 2
+
+    def uniform(self, rng: np.random.Generator) -> np.ndarray:
+        """A point drawn uniformly from the space (one draw per parameter, fixed ones included)."""
+        return self.low + rng.random(len(self)) * self.width
+
+    def clip(self, x: Sequence[float]) -> np.ndarray:
+        return np.clip(np.asarray(x, dtype=float), self.low, self.high)
+
+    def reflect(self, x: Sequence[float]) -> np.ndarray:
+        """Fold a point back into the box, mirroring at each bound (any distance outside)."""
+        x = np.asarray(x, dtype=float)
+        w = self.width
+        out = self.low.copy()
+        free = w > 0
+        z = np.mod(x[free] - self.low[free], 2 * w[free])
+        out[free] = self.low[free] + np.where(z > w[free], 2 * w[free] - z, z)
+        return out
+
+    def contains(self, x: Sequence[float]) -> bool:
+        x = np.asarray(x, dtype=float)
+        return bool(np.all(x >= self.low - 1e-9) and np.all(x <= self.high + 1e-9))
+
+    def as_dict(self, x: Sequence[float]) -> dict[str, float]:
+        return {p.name: float(v) for p, v in zip(self.parameters, x, strict=True)}
+
+    def policy(self, x: Sequence[float]) -> Policy:
+        """The base policy with the vector's set-points (``dataclasses.replace`` per action)."""
+        if len(x) != len(self.parameters):
+            raise ValueError(f"expected {len(self.parameters)} parameters, got {len(x)}")
+        changes: dict[int, dict[str, Any]] = {}
+        for p, v in zip(self.parameters, x, strict=True):
+            v = float(v)
+            ch = changes.setdefault(p.index, {})
+            if p.field == "duration":
+                ch["expected_duration"] = v
+                ch["timeout"] = TIMEOUT_FACTOR * v + TIMEOUT_SLACK
+            else:
+                ch[p.field] = v
+        actions = [replace(a, **changes[i]) if i in changes else a for i, a in enumerate(self.base.actions)]
+        return replace(self.base, actions=actions)
+
+
+def _hull(ranges: Sequence[tuple[float, float]]) -> tuple[float, float]:
+    return min(r[0] for r in ranges), max(r[1] for r in ranges)
+
+
+def _shrink(lo: float, hi: float, margin: float, physical: tuple[float, float]) -> tuple[float, float]:
+    lo, hi = max(lo, physical[0]), min(hi, physical[1])  # an unbounded side: the physical limit
+    if hi <= lo:
+        return lo, lo
+    cut = margin * (hi - lo)
+    return lo + cut, hi - cut
+
+
+def state_ranges(plan: Any) -> list[dict[str, tuple[float, float]]]:
+    """Per state, per quantity: the numeric interval of the plan's magnitude (a landmark: (value, value)), as
+    `Refinement.ranges`; landmark values from `numeric_landmarks`."""
+    lms = numeric_landmarks(plan.model)
+    out = []
+    for state in plan.states:
+        row = {}
+        for q in plan.model.quantities:
+            mag = state[q.index][0]
+            vals = lms[q.name]
+            row[q.name] = (vals[mag // 2],) * 2 if mag % 2 == 0 else (vals[mag // 2], vals[mag // 2 + 1])
+        out.append(row)
+    return out
+
+
+def policy_space(plan: Any, *, values: Sequence[Mapping[str, float]] | None = None, refinement: Any = None,
+                 policy: Policy | None = None, with_plan: bool = True, margin: float = MARGIN,
+                 durations: bool = False, v_max: float | None = None) -> PolicySpace:
+    """The `PolicySpace` of ``plan`` (module docstring). ``values`` (a refinement's per-state numbers) set the
+    derived policy, the initial point; ``refinement`` (a `cpqplan.refine.Refinement`) supplies its ``ranges``
+    and ``values`` (and the duration ranges); ``policy`` overrides the derived one."""
+    if refinement is not None and getattr(refinement, "values", None) is not None and values is None:
+        values = refinement.values
+    base = policy or derive_policy(plan, values=values)
+    if refinement is not None and getattr(refinement, "ranges", None):
+        ranges = refinement.ranges
+    else:
+        ranges = state_ranges(plan)
+    lms = numeric_landmarks(plan.model)
+    vname = base.speed_quantity
+    finite_v = [abs(v) for v in lms[vname] if math.isfinite(v)]
+    vmax = v_max if v_max is not None else (max(finite_v) if finite_v else 10.0)
+    speed_phys = (-vmax, vmax)
+    ref_actions = refinement.policy.actions if refinement is not None and refinement.policy is not None else None
+
+    params: list[Parameter] = []
+
+    def add(index: int, name: str, lo: float, hi: float, initial: float) -> None:
+        params.append(Parameter(index, name, lo, hi, float(min(max(initial, lo), hi))))
+
+    for i, act in enumerate(base.actions):
+        states = range(act.start, act.end + 1)
+        # --- speed (or the arrive creep)
+        if act.arrive:
+            if with_plan:
+                lo, hi = _hull([ranges[s][vname] for s in range(max(act.start - 1, 0), act.end + 1)])
+                lo, hi = _shrink(lo, hi, margin, speed_phys)
+                sign = 1.0 if act.arrive_speed >= 0 else -1.0
+                near = min(abs(lo), abs(hi)) if lo * hi > 0 else 0.0  # the slowest approach speed allowed
+                fast = max(max(abs(lo), abs(hi)), ARRIVE_MIN)
+                slow = min(max(near, ARRIVE_MIN), fast)
+                lo, hi = (slow, fast) if sign > 0 else (-fast, -slow)
+            else:
+                lo, hi = speed_phys
+            add(i, "arrive_speed", lo, hi, act.arrive_speed)
+        else:
+            if with_plan:
+                cos_h = math.cos(math.radians(act.heading))
+                v_lo, v_hi = _shrink(*_hull([ranges[s][vname] for s in states]), margin, speed_phys)
+                if abs(cos_h) < 0.5:
+                    lo = hi = 0.0
+                else:
+                    lo, hi = sorted((v_lo / cos_h, v_hi / cos_h))
+            else:
+                lo, hi = speed_phys
+            add(i, "speed", lo, hi, act.speed)
+        # --- flipper
+        if with_plan:
+            lo, hi = _shrink(*_hull([ranges[s]["theta_f"] for s in states]), margin, FLIPPER_RANGE)
+        else:
+            lo, hi = FLIPPER_RANGE
+        add(i, "flipper", lo, hi, act.flipper)
+        # --- heading, where the action turns
+        if act.turning:
+            if with_plan:
+                lo, hi = _shrink(*_hull([ranges[s]["hd"] for s in range(max(act.start - 1, 0), act.end + 1)]),
+                                 margin, HEADING_RANGE)
+            else:
+                lo, hi = HEADING_RANGE
+            add(i, "heading", lo, hi, act.heading)
+        # --- duration (optional)
+        if durations:
+            if with_plan and ref_actions is not None and i < len(ref_actions):
+                d_lo, d_hi = ref_actions[i].duration_range
+                lo, hi = _shrink(d_lo, min(d_hi, DURATION_CAP), margin, (0.0, DURATION_CAP))
+            elif with_plan:
+                lo, hi = 0.5 * act.expected_duration, min(2.0 * act.expected_duration, DURATION_CAP)
+            else:
+                lo, hi = 0.0, DURATION_CAP
+            add(i, "duration", lo, hi, act.expected_duration)
+    return PolicySpace(base, tuple(params), with_plan)
