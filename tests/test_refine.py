@@ -191,3 +191,21 @@ def test_negotiator_qualitative_plan_is_numerically_infeasible() -> None:
         return
     assert result.infeasible
     assert any(v.group.kind == "sum" for v in result.infeasible)
+
+
+def test_an_lp_clarabel_gives_no_verdict_on_is_solved_by_the_fallback(monkeypatch):
+    import cvxpy as cp
+
+    problem = cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill")
+    plan = cpqplan.solve(problem).plan
+    solve = cp.Problem.solve
+
+    def no_verdict(self, *args, solver=None, **kwargs):
+        if solver == cp.CLARABEL:
+            raise cp.error.SolverError("no verdict")
+        return solve(self, *args, solver=solver, **kwargs)
+
+    monkeypatch.setattr(cp.Problem, "solve", no_verdict)
+    result = refine(plan, problem)
+    assert result.status == "optimal"
+    _check_values(problem, plan, result)

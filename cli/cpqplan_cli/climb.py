@@ -27,7 +27,8 @@ def climb_cmd(
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Write plan.json, rollout.csv, rollout.json "
                                               "and summary.json into this folder.")] = None,
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
-    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers.")] = 2,
+    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: deterministic, the same plan every "
+                                                     "run).")] = 1,
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried.")] = 40,
     max_time: Annotated[float, typer.Option(min=1, help="Simulated seconds before the rollout times out.")] = 120.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
@@ -88,6 +89,9 @@ def _print(report, actions_table) -> None:
     table = actions_table(report.plan)
     if table is not None:
         console.print(table)
+    if report.refinement_error:
+        console.print(f"refinement failed ({report.refinement_error}): executing with the plan's witnesses",
+                      highlight=False)
     if report.refinement is not None:
         ref = report.refinement
         if ref.status == "optimal" and ref.policy is not None:

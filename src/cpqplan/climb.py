@@ -34,6 +34,7 @@ class ClimbReport:
     problem: Problem
     plan: Any = None  # cpqplan.plan.Plan
     refinement: Refinement | None = None
+    refinement_error: str = ""  # the refinement solver failed: executed with the plan's own numbers
     rollout: Rollout | None = None
 
     @property
@@ -45,6 +46,8 @@ class ClimbReport:
             "step_height": self.step_height, "start": self.start, "quantitative": self.quantitative,
             "plan_status": self.status.value, "plan_length": self.plan.length if self.plan else None,
             "approach": self.approach, "plan_seconds": round(self.plan_seconds, 3), "success": self.success}
+        if self.refinement_error:
+            out["refinement"] = {"status": "failed", "reason": self.refinement_error}
         if self.refinement is not None:
             out["refinement"] = {"status": self.refinement.status,
                                  "total_duration_s": self.refinement.total_duration,
@@ -68,9 +71,10 @@ def height_text(text: str, unit: str = "cm") -> str:
 
 
 def climb(step_height: str, *, start: str = "forward", quantitative: bool = True, model: str | Path | None = None,
-          workers: int = 2, max_horizon: int = 40, refine_plan: bool = True, max_time: float = 120.0,
+          workers: int = 1, max_horizon: int = 40, refine_plan: bool = True, max_time: float = 120.0,
           record: str | Path | None = None) -> ClimbReport:
-    """Plan, refine and execute the climb of a step of ``step_height`` (``height_text``)."""
+    """Plan, refine and execute the climb of a step of ``step_height`` (``height_text``). One CP-SAT
+    worker by default: the same call then executes the same plan every time."""
     path = Path(model) if model is not None else shipped_model("negotiator_step")
     height = height_text(step_height)
     problem = load_problem(path, start, overrides={"h_step": height}, quantitative=quantitative)
@@ -82,8 +86,11 @@ def climb(step_height: str, *, start: str = "forward", quantitative: bool = True
         return report
     values = None
     if refine_plan:
-        report.refinement = refine(result.plan, problem)
-        if report.refinement.status == "optimal":
+        try:
+            report.refinement = refine(result.plan, problem)
+        except RuntimeError as exc:  # no verdict from any solver: the witnesses still give set-points
+            report.refinement_error = str(exc)
+        if report.refinement is not None and report.refinement.status == "optimal":
             values = report.refinement.values
     report.rollout = execute(result.plan, problem, max_time=max_time, record=record, values=values)
     return report

@@ -33,6 +33,7 @@ MARGIN_CAP = 0.5  # no value can be further than half its interval's width from 
 HOLDS = (1e-3, 1e-2)  # "margin" then minimises time with the margin within this relative amount of its optimum
 # (the first that Clarabel solves: holding the margin at its exact optimum leaves an almost empty feasible set)
 SLACK_TOL = 1e-6
+FALLBACK = cp.SCIPY  # scipy's HiGHS, for the LPs Clarabel stops on without a verdict
 
 
 @dataclass(frozen=True)
@@ -132,13 +133,20 @@ class Refiner:
         return self._result(objective, started, x, durations, consistent)
 
     def _solve(self, problem: cp.Problem | None = None) -> bool:
-        """Solve a problem as parametrised now; True when optimal. Clarabel sometimes stops on an infeasible
-        LP without a certificate (``SolverError``): that counts as not optimal, and the diagnosis decides."""
+        """Solve a problem as parametrised now; True when optimal. Clarabel sometimes stops without a
+        verdict (``SolverError``), on infeasible and on feasible LPs alike: HiGHS then solves it again, and
+        if it fails too, that counts as not optimal and the diagnosis decides."""
         problem = problem or self.problem
         try:
             problem.solve(solver=self.solver)
         except cp.error.SolverError:
-            return False
+            # the problem is a linear program: HiGHS (through scipy) settles what the interior point could not
+            if self.solver == FALLBACK:
+                return False
+            try:
+                problem.solve(solver=FALLBACK)
+            except cp.error.SolverError:
+                return False
         status = problem.status
         if status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             return True
