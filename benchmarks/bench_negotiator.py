@@ -11,12 +11,9 @@ prototype took 9-45 s per configuration; the target is under 2 s each.
 from __future__ import annotations
 
 import argparse
-import json
 import resource
 
-from rich.console import Console
-from rich.table import Table
-from timing import median_time  # benchmarks/timing.py (the script folder is on sys.path)
+from timing import median_time, report  # benchmarks/timing.py (the script folder is on sys.path)
 
 from cpqplan.experiments.table2 import CONFIGURATIONS, run_row
 
@@ -35,16 +32,8 @@ def main() -> None:
         rows.append({"configuration": config.name, "status": row.status, "length": row.length,
                      "approach": row.classification.label, "agrees": row.agrees, "median_s": round(seconds, 3),
                      "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)})
-    table = Table(title=f"Negotiator, Table 2 configurations (CP-SAT, {args.workers} workers, "
-                        f"median of {args.repeats})", header_style="bold")
-    for col in rows[0]:
-        table.add_column(col)
-    for r in rows:
-        table.add_row(*(str(v) for v in r.values()))
-    Console().print(table)
-    if args.json_out:
-        with open(args.json_out, "w") as fh:
-            json.dump(rows, fh, indent=2)
+    report(rows, f"Negotiator, Table 2 configurations (CP-SAT, {args.workers} workers, "
+           f"median of {args.repeats})", args.json_out)
 
 
 if __name__ == "__main__":

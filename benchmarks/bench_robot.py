@@ -11,13 +11,10 @@ time for bare stepping (DESIGN.md section 4 measured 58x in a prototype).
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Callable
 
 import mujoco
-from rich.console import Console
-from rich.table import Table
-from timing import median_time  # benchmarks/timing.py (the script folder is on sys.path)
+from timing import median_time, report  # benchmarks/timing.py (the script folder is on sys.path)
 
 from cpqplan.robot import Command, Drive, Pose, RobotParams, build_world, observe
 
@@ -68,16 +65,8 @@ def main() -> None:
         row["observe us/tick"] = round(1e6 * (tick / both - tick / bare), 1)  # type: ignore[operator]
         row["contacts at end"] = ncon
         rows.append(row)
-    table = Table(title=f"Simulated Negotiator, {args.seconds:g} s simulated, median of {args.repeats} "
-                        f"(time step 2 ms; target >= 50x for bare stepping)", header_style="bold")
-    for col in rows[0]:
-        table.add_column(col)
-    for r in rows:
-        table.add_row(*(str(v) for v in r.values()))
-    Console().print(table)
-    if args.json_out:
-        with open(args.json_out, "w") as fh:
-            json.dump(rows, fh, indent=2)
+    report(rows, f"Simulated Negotiator, {args.seconds:g} s simulated, median of {args.repeats} "
+           f"(time step 2 ms; target >= 50x for bare stepping)", args.json_out)
 
 
 if __name__ == "__main__":

@@ -1,11 +1,15 @@
-"""Shared by the benchmark scripts: the median wall time of repeated runs."""
+"""Shared by the benchmark scripts: the median wall time of repeated runs, and their report."""
 
 from __future__ import annotations
 
+import json
 import statistics
 import time
 from collections.abc import Callable
 from typing import Any
+
+from rich.console import Console
+from rich.table import Table
 
 
 def median_time(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
@@ -16,3 +20,16 @@ def median_time(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
         value = fn()
         times.append(time.perf_counter() - start)
     return statistics.median(times), value
+
+
+def report(rows: list[dict[str, Any]], title: str, json_out: str | None = None) -> None:
+    """Print the rows (dicts with the same keys) as a table and, if asked, write them as JSON."""
+    table = Table(title=title, header_style="bold")
+    for col in rows[0]:
+        table.add_column(col)
+    for r in rows:
+        table.add_row(*(str(v) for v in r.values()))
+    Console().print(table)
+    if json_out:
+        with open(json_out, "w") as fh:
+            json.dump(rows, fh, indent=2)
