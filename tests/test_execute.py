@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import cpqplan
 from cpqplan.domains.negotiator import classify
-from cpqplan.execute import Abstraction, derive_policy, execute, magnitude_index
+from cpqplan.execute import Abstraction, derive_policy, execute, magnitude_index, timed_segments
 from cpqplan.execute.abstraction import RateEstimator, direction, numeric_landmarks
 from cpqplan.model.problem import load_problem
 from cpqplan.shipped import shipped_model
@@ -128,6 +129,20 @@ def test_forward_approach1_climbs_closed_loop(plans, rollouts, key):
     assert r.peak_pitch < 60 and r.peak_roll < 5
     assert len(r.observed_states) > 10
     print(key, r.summary(), [labels["pos_x"] + " " + labels["pos_y"] for _, labels in r.observed_states][:60])
+
+
+@pytest.mark.slow
+def test_timed_segments_switch_on_their_holds_without_the_plan(plans):
+    problem, plan = plans["f10"]
+    base = timed_segments(plan.model, 2)
+    policy = replace(base, actions=[replace(base.actions[0], speed=10.0, hold=3.0),
+                                    replace(base.actions[1], flipper=30.0, hold=1.5)])
+    r = execute(plan, problem, policy=policy, max_time=20.0)
+    assert r.reason == "segments over" and not r.success
+    assert [a for a, _ in r.switches] == [1, 2] and abs(r.switches[1][1] - 3.0) < 0.02
+    assert abs(r.duration - 4.5) < 0.05
+    assert 25.0 < r.series["pos_x"].max() < 35.0  # 3 s at 10 cm/s from x0 = 0
+    assert abs(r.series["theta_f"][-1] - 30.0) < 3.0
 
 
 @pytest.mark.slow

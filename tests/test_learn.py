@@ -24,9 +24,11 @@ from cpqplan.learn import (
     policy_space,
     reward,
     sample_perturbation,
+    segment_space,
     state_ranges,
 )
 from cpqplan.learn.reward import PITCH, PROGRESS, SUCCESS_BONUS
+from cpqplan.learn.space import SEGMENT_CAP
 from cpqplan.robot import RobotParams
 
 # --------------------------------------------------------------------------- synthetic space and reward
@@ -179,11 +181,10 @@ def perturbed(climb10):
 
 
 @pytest.mark.slow
-def test_space_inside_the_landmark_intervals_with_the_plan_and_wider_without(climb10):
+def test_space_inside_the_landmark_intervals_with_the_plan(climb10):
     plan, ref = climb10.plan, climb10.refinement
     space = policy_space(plan, refinement=ref)
-    baseline = policy_space(plan, refinement=ref, with_plan=False)
-    assert space.names == baseline.names and len(space) >= 2 * len(space.base)
+    assert space.with_plan and len(space) >= 2 * len(space.base)
     ranges = state_ranges(plan)
     assert ranges == [{k: tuple(v) for k, v in r.items()} for r in ref.ranges]
     control = {"speed": "v", "arrive_speed": "v", "flipper": "theta_f", "heading": "hd"}
@@ -195,9 +196,6 @@ def test_space_inside_the_landmark_intervals_with_the_plan_and_wider_without(cli
         assert lo <= p.low <= p.initial <= p.high <= hi, p
         if hi > lo:  # an open interval: shrunk by the margin, never on a landmark
             assert lo < p.low < p.high < hi, p
-    assert np.all(baseline.low <= space.low) and np.all(baseline.high >= space.high)
-    assert np.all(baseline.width > space.width)
-    assert baseline.low.min() == -180 and baseline.high.max() == 180
     # a vector maps to a policy by replace: the initial point is the refined policy itself
     assert space.policy(space.initial()).actions == space.base.actions
     x = space.high
@@ -207,16 +205,36 @@ def test_space_inside_the_landmark_intervals_with_the_plan_and_wider_without(cli
 
 
 @pytest.mark.slow
-def test_real_rollouts_serial_and_two_processes_give_the_same_trials(climb10, perturbed):
+def test_baseline_space_is_timed_segments_over_the_full_physical_ranges(climb10):
+    plan = climb10.plan
+    n = len(plan.actions())
+    baseline = segment_space(plan.model, n, v_max=40.0)
+    assert not baseline.with_plan and len(baseline) == 4 * n and baseline.free.all()
+    assert baseline.names[:4] == ["a1.speed", "a1.flipper", "a1.heading", "a1.duration"]
+    assert baseline.low.min() == -180 and baseline.high.max() == 180
+    assert {(p.low, p.high) for p in baseline.parameters if p.field == "speed"} == {(-40.0, 40.0)}
+    assert {(p.low, p.high) for p in baseline.parameters if p.field == "duration"} == {(0.0, SEGMENT_CAP)}
+    policy = baseline.policy(baseline.centre())
+    assert policy.timed and len(policy) == n
+    assert all(a.targets == [] and a.arrive == [] and a.hold == SEGMENT_CAP / 2 for a in policy.actions)
+
+
+@pytest.mark.slow
+def test_real_rollouts_give_the_same_trials_serial_in_processes_and_on_dask(climb10, perturbed):
+    distributed = pytest.importorskip("distributed")
     space = policy_space(climb10.plan, refinement=climb10.refinement)
-    traces = []
-    for workers in (1, 2):
-        sampler = Sampler(space, chains=2, seed=11, start="random", stop_at_success=False)
-        with RolloutEvaluator(climb10.plan, climb10.problem, space, perturbed, max_time=40, workers=workers) as ev:
-            assert ev.parallel == (workers > 1)
-            sampler.run(ev, 4)
-        traces.append([(t.chain, t.reward, t.reason, t.accepted) for t in sampler.trials])
-    assert traces[0] == traces[1] and len(traces[0]) == 4
+    traces = {}
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        runs = {"serial": {"workers": 1}, "processes": {"workers": 2},
+                "dask": {"executor": "dask", "scheduler": cluster.scheduler_address}}
+        for name, how in runs.items():
+            sampler = Sampler(space, chains=2, seed=11, start="random", stop_at_success=False)
+            with RolloutEvaluator(climb10.plan, climb10.problem, space, perturbed, max_time=40, **how) as ev:
+                assert ev.parallel == (name != "serial") and ev.jobs.kind == name
+                sampler.run(ev, 4)
+            traces[name] = [(t.chain, t.reward, t.reason, t.accepted) for t in sampler.trials]
+    assert traces["serial"] == traces["processes"] == traces["dask"] and len(traces["serial"]) == 4
 
 
 @pytest.mark.slow

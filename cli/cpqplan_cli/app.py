@@ -418,6 +418,7 @@ def generate_cmd(
 
 
 def _register_subcommands() -> None:
+    from . import learning  # noqa: F401  (registers `experiment learning`)
     from .climb import climb_cmd
     from .experiment import experiment_app
 

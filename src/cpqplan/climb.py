@@ -41,6 +41,12 @@ class ClimbReport:
     def success(self) -> bool:
         return self.rollout is not None and self.rollout.success
 
+    @property
+    def refined_values(self) -> list[dict[str, float]] | None:
+        """The refinement's per-state numbers when it is optimal (else the executor uses the plan's own)."""
+        ok = self.refinement is not None and self.refinement.status == "optimal"
+        return self.refinement.values if ok else None
+
     def summary(self) -> dict[str, Any]:
         out: dict[str, Any] = {
             "step_height": self.step_height, "start": self.start, "quantitative": self.quantitative,
@@ -70,11 +76,11 @@ def height_text(text: str, unit: str = "cm") -> str:
     return text
 
 
-def climb(step_height: str, *, start: str = "forward", quantitative: bool = True, model: str | Path | None = None,
-          workers: int = 1, max_horizon: int = 40, refine_plan: bool = True, max_time: float = 120.0,
-          record: str | Path | None = None) -> ClimbReport:
-    """Plan, refine and execute the climb of a step of ``step_height`` (``height_text``). One CP-SAT
-    worker by default: the same call then executes the same plan every time."""
+def plan_climb(step_height: str, *, start: str = "forward", quantitative: bool = True,
+               model: str | Path | None = None, workers: int = 1, max_horizon: int = 40,
+               refine_plan: bool = True) -> ClimbReport:
+    """Plan and refine the climb of a step of ``step_height`` (``height_text``), without executing it. One
+    CP-SAT worker by default: the same call then returns the same plan every time."""
     path = Path(model) if model is not None else shipped_model("negotiator_step")
     height = height_text(step_height)
     problem = load_problem(path, start, overrides={"h_step": height}, quantitative=quantitative)
@@ -82,15 +88,22 @@ def climb(step_height: str, *, start: str = "forward", quantitative: bool = True
     result = solve(problem, engine="cpsat", workers=workers, min_actions=True, max_horizon=max_horizon)
     report = ClimbReport(height, start, quantitative, result.status, classify(result.plan).label,
                          time.perf_counter() - began, problem, result.plan)
-    if result.plan is None:
-        return report
-    values = None
-    if refine_plan:
+    if result.plan is not None and refine_plan:
         try:
             report.refinement = refine(result.plan, problem)
         except RuntimeError as exc:  # no verdict from any solver: the witnesses still give set-points
             report.refinement_error = str(exc)
-        if report.refinement is not None and report.refinement.status == "optimal":
-            values = report.refinement.values
-    report.rollout = execute(result.plan, problem, max_time=max_time, record=record, values=values)
+    return report
+
+
+def climb(step_height: str, *, start: str = "forward", quantitative: bool = True, model: str | Path | None = None,
+          workers: int = 1, max_horizon: int = 40, refine_plan: bool = True, max_time: float = 120.0,
+          record: str | Path | None = None) -> ClimbReport:
+    """Plan, refine (`plan_climb`) and execute the climb of a step of ``step_height``."""
+    report = plan_climb(step_height, start=start, quantitative=quantitative, model=model, workers=workers,
+                        max_horizon=max_horizon, refine_plan=refine_plan)
+    if report.plan is None:
+        return report
+    report.rollout = execute(report.plan, report.problem, max_time=max_time, record=record,
+                             values=report.refined_values)
     return report

@@ -8,7 +8,7 @@ and which one runs), ``executor`` (the control loop, failure detection), ``rollo
 from .abstraction import Abstraction, magnitude_index, numeric_landmarks
 from .executor import execute
 from .matching import goal_holds, matches, unmet
-from .policy import ActionPolicy, Arrive, Policy, Target, derive_policy
+from .policy import ActionPolicy, Arrive, Policy, Target, derive_policy, timed_segments
 from .rollout import Impact, Rollout
 from .skills import FlipperServo, SkillChooser, TipWatch
 
@@ -29,5 +29,6 @@ __all__ = [
     "magnitude_index",
     "matches",
     "numeric_landmarks",
+    "timed_segments",
     "unmet",
 ]

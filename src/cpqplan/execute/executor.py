@@ -21,6 +21,10 @@ Failures (each ends the rollout with ``reason``):
 - ``fell``: P or B lower by a whole landmark than in any plan state from the current action on;
 - ``overshot``: pos_x more than 10 cm beyond the largest value any plan state allows;
 - ``action time-out`` (the policy's per-action bound) and ``time-out`` (``max_time``).
+
+A *timed* policy (`policy.timed_segments`, the learner's no-plan baseline) switches segments when each one's
+``hold`` runs out, succeeds when the goal holds during any segment, ends with ``segments over`` after the last,
+and skips the two checks that read the plan's states (``fell``, ``overshot``).
 """
 
 from __future__ import annotations
@@ -39,11 +43,12 @@ import numpy as np
 from ..robot import Drive, RobotParams, build_world, initial_pose, observe
 from .abstraction import Abstraction
 from .matching import goal_holds, unmet
-from .policy import Policy, derive_policy
+from .policy import ActionPolicy, Policy, derive_policy
 from .rollout import Impact, Rollout
 from .skills import FlipperServo, SkillChooser
 
 TICK = 0.01  # s
+SERVO_SHARE = 0.625  # the servo pushes with at most this share of the actuator's torque limit (50 of 80 N m)
 TIP_PITCH = 75.0  # deg
 TIP_ROLL = 35.0  # deg
 IMPACT_PITCH_RATE = 180.0  # deg/s
@@ -130,7 +135,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
     r_cm = params.track_radius * 100
     abstraction = abstraction or Abstraction(plan.model, rounded={n: r_cm for n in ROUNDED if n in plan.model.index})
     policy = policy or derive_policy(plan, abstraction, values=values)
-    servo = FlipperServo(kp=params.flipper_kp)
+    servo = FlipperServo(kp=params.flipper_kp, torque_cap=params.flipper_torque * SERVO_SHARE)
     chooser = SkillChooser(servo, heading_band=abstraction.bands.get("hd", 2.0))
     names = abstraction.names
     qidx = {n: i for i, n in enumerate(names)}
@@ -139,8 +144,9 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
     impact_limit = _impact_limit(problem)
     landmarks = abstraction.landmarks
     pos_lms = landmarks[policy.position]
-    fall_floor = _fall_floors(plan, policy, qidx)
-    pos_limit = _position_limit(plan, policy.position, pos_lms) + OVERSHOOT
+    timed = policy.timed  # no plan behind the policy: no plan-derived failure checks either
+    fall_floor = [] if timed else _fall_floors(plan, policy, qidx)
+    pos_limit = math.inf if timed else _position_limit(plan, policy.position, pos_lms) + OVERSHOOT
 
     frames: list[np.ndarray] = []
     renderer = None
@@ -212,13 +218,16 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         if failure is not None:
             reason = failure
             break
-        if goal_holds(problem.goal, state) and current >= len(policy.actions) - 1:
+        if goal_holds(problem.goal, state) and (timed or current >= len(policy.actions) - 1):
             success, reason, t_goal = True, "goal", t
             break
         if t >= max_time:
             break
+        if timed and current == len(policy.actions) - 1 and t - action_started >= policy.actions[current].hold:
+            reason = "segments over"
+            break
         # --- advance through the plan
-        while current < len(policy.actions) - 1 and not unmet(policy.actions[current].targets, state):
+        while current < len(policy.actions) - 1 and _over(policy.actions[current], state, t - action_started):
             current += 1
             action_started = t
             switches.append((policy.actions[current].number, t))
@@ -258,6 +267,11 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         observed_states=observed, series={k: np.asarray(v, dtype=float) for k, v in cols.items()},
         impacts=impacts, peak_pitch=peak_pitch, peak_roll=peak_roll, peak_drop_speed=peak_drop, wall_time=wall,
         references=ref, last_action=policy.actions[current].number if policy.actions else 0, skills=skills)
+
+
+def _over(act: ActionPolicy, state: tuple, elapsed: float) -> bool:
+    """Is the action done: a timed segment's hold has run out, or a plan action's end condition holds?"""
+    return elapsed >= act.hold if act.hold is not None else not unmet(act.targets, state)
 
 
 def _row(cols: dict[str, list[float]], t: float, obs: dict[str, float], names: list[str], vz: float,

@@ -83,6 +83,7 @@ class ActionPolicy:
     arrive_speed: float = 0.0  # cm/s, signed, the creep towards an arrive target
     expected_duration: float = 0.0  # s
     timeout: float = 0.0  # s
+    hold: float | None = None  # s: a timed segment, over after this long whatever the state (no plan)
 
     @property
     def moving(self) -> bool:
@@ -99,6 +100,20 @@ class Policy:
 
     def __len__(self) -> int:
         return len(self.actions)
+
+    @property
+    def timed(self) -> bool:
+        """Timed segments, not a plan's actions: each ends when its ``hold`` runs out, the goal may hold in any."""
+        return bool(self.actions) and all(a.hold is not None for a in self.actions)
+
+
+def timed_segments(model: CompiledModel, n: int) -> Policy:
+    """``n`` timed segments at rest (speed 0, flipper 0, heading 0, hold 0): the no-plan baseline's layout, whose
+    set-points and holds a learner fills in. Nothing in it comes from a plan's states."""
+    actions = [ActionPolicy(number=i + 1, start=0, end=0, controls={}, speed=0.0, heading=0.0, turn=0,
+                            turning=False, flipper=0.0, flipper_direction=0, timeout=math.inf, hold=0.0)
+               for i in range(n)]
+    return Policy(actions, *_deriv_pair(model))
 
 
 def _deriv_pair(model: CompiledModel) -> tuple[str, str]:

@@ -18,7 +18,7 @@ from ..robot import RobotParams
 from .perturb import Perturbation, perturb, sample_perturbation
 from .reward import RewardParts, reward, reward_parts
 from .sampler import Evaluation, RolloutEvaluator, Sampler, Trial
-from .space import Parameter, PolicySpace, policy_space, state_ranges
+from .space import Parameter, PolicySpace, policy_space, segment_space, state_ranges
 
 __all__ = [
     "Evaluation",
@@ -36,6 +36,7 @@ __all__ = [
     "reward",
     "reward_parts",
     "sample_perturbation",
+    "segment_space",
     "state_ranges",
 ]
 
@@ -74,26 +75,32 @@ def learn(plan: Any, problem: Any, *, values: Sequence[Mapping[str, float]] | No
           robot: RobotParams | None = None, budget: int = 200, chains: int = 4, seed: int = 0,
           with_plan: bool = True, workers: int = 1, refinement: Any = None, start: str | None = None,
           temperature: float | None = None, step: float | None = None, max_time: float = 60.0,
-          durations: bool = False, resume: str | Path | None = None, save: str | Path | None = None) -> LearnResult:
+          durations: bool = False, resume: str | Path | None = None, save: str | Path | None = None,
+          executor: str = "processes", scheduler: str | None = None) -> LearnResult:
     """Search the policy of ``plan`` on ``robot`` (default: the nominal robot of ``problem``) for a success.
 
     ``values``/``refinement`` give the starting set-points (and, with a refinement, its ranges and duration
     ranges); ``start`` is ``"policy"`` (default with the plan: the derived policy's point), ``"random"``
     (default without the plan: uniform in the space) or ``"centre"``; ``workers`` > 1 evaluates each round in
-    a process pool (same trial count as serial). ``resume`` loads a saved sampler and continues it; ``save``
-    writes the sampler's state (JSON) at the end.
+    local processes (``executor="processes"``) or on Dask (``executor="dask"``, ``scheduler``), with the same
+    trial count as serial. Without the plan (``with_plan=False``) the space is `segment_space`: as many timed
+    segments as the plan has actions, the track speed up to the motors' limit. ``resume`` loads a saved sampler
+    and continues it; ``save`` writes the sampler's state (JSON) at the end.
     """
     from .sampler import STEP, TEMPERATURE
 
     robot = robot or RobotParams.from_model(problem.model)
-    space = policy_space(plan, values=values, refinement=refinement, with_plan=with_plan, durations=durations,
-                         v_max=robot.v_max * 100)
+    if with_plan:
+        space = policy_space(plan, values=values, refinement=refinement, durations=durations, v_max=robot.v_max * 100)
+    else:
+        space = segment_space(plan.model, len(plan.actions()), v_max=robot.max_track_speed * 100)
     if resume is not None:
         sampler = Sampler.load(space, resume)
     else:
         sampler = Sampler(space, chains=chains, seed=seed, start=start or ("policy" if with_plan else "random"),
                           temperature=temperature or TEMPERATURE, step=step or STEP)
-    with RolloutEvaluator(plan, problem, space, robot, max_time=max_time, workers=workers) as evaluator:
+    with RolloutEvaluator(plan, problem, space, robot, max_time=max_time, workers=workers, executor=executor,
+                          scheduler=scheduler) as evaluator:
         sampler.run(evaluator, budget)
     if save is not None:
         sampler.save(save)

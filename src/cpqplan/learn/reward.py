@@ -51,13 +51,18 @@ class RewardParts:
 
 
 def reward_parts(rollout: Any, *, n_actions: int, x0: float, x_goal: float, max_time: float = 120.0,
-                 impact_limit: float = IMPACT_LIMIT) -> RewardParts:
-    """The components of the reward of ``rollout`` (a `cpqplan.execute.Rollout`); ``x0``, ``x_goal`` in cm."""
+                 impact_limit: float = IMPACT_LIMIT, timed: bool = False) -> RewardParts:
+    """The components of the reward of ``rollout`` (a `cpqplan.execute.Rollout`); ``x0``, ``x_goal`` in cm.
+    ``timed``: the policy is timed segments (no plan), whose count says nothing of progress: ``actions``
+    repeats ``progress``, so both arms are scored on the same 0..60 failure scale."""
     pos = rollout.series.get("pos_x")
     reached = float(pos.max()) if pos is not None and len(pos) else x0
     span = x_goal - x0
     progress = 0.0 if span == 0 else min(max((reached - x0) / span, 0.0), 1.0)
-    actions = 1.0 if n_actions <= 1 else min(max((rollout.last_action - 1) / (n_actions - 1), 0.0), 1.0)
+    if timed:
+        actions = progress
+    else:
+        actions = 1.0 if n_actions <= 1 else min(max((rollout.last_action - 1) / (n_actions - 1), 0.0), 1.0)
     speed = 0.0
     if rollout.success and rollout.time_to_goal is not None and max_time > 0:
         speed = min(max(1.0 - rollout.time_to_goal / max_time, 0.0), 1.0)
@@ -68,7 +73,7 @@ def reward_parts(rollout: Any, *, n_actions: int, x0: float, x_goal: float, max_
 
 
 def reward(rollout: Any, *, n_actions: int, x0: float, x_goal: float, max_time: float = 120.0,
-           impact_limit: float = IMPACT_LIMIT) -> float:
+           impact_limit: float = IMPACT_LIMIT, timed: bool = False) -> float:
     """The scalar reward (module docstring)."""
     return reward_parts(rollout, n_actions=n_actions, x0=x0, x_goal=x_goal, max_time=max_time,
-                        impact_limit=impact_limit).total
+                        impact_limit=impact_limit, timed=timed).total

@@ -14,7 +14,8 @@ is accepted with probability 1/e; the reward's failure scale is 0..60, reward.py
 **Trial order.** The trials of a round are counted chain 0, chain 1, ..., chain K−1; the run stops at the
 first success (``stop_at_success``) or when ``budget`` trials are counted. Rollouts are deterministic
 (MuJoCo), so a seed gives the same trial sequence whether a round's proposals are evaluated one by one
-(``workers=1``, lazily: nothing after a success is simulated) or together in a process pool. Proposals drawn
+(``workers=1``, lazily: nothing after a success is simulated) or together through a `cpqplan.jobs` executor
+(local processes or Dask). Proposals drawn
 but not counted (the budget or a success ended the round) are undrawn: the chain's generator is restored to
 its state before the round, so a resumed run draws them again.
 
@@ -28,7 +29,6 @@ import json
 import math
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -61,25 +61,16 @@ class Evaluation:
 
 # --------------------------------------------------------------------------- evaluation of rollouts
 
-_CONTEXT: dict[str, Any] = {}
-
-
-def _set_context(context: dict[str, Any]) -> None:
-    """Per process: the plan, problem, space, robot and limits (a pool's initializer; cached once)."""
-    _CONTEXT.clear()
-    _CONTEXT.update(context)
-
-
-def _evaluate(x: Sequence[float]) -> Evaluation:
+def _evaluate(ctx: dict[str, Any], x: Sequence[float]) -> Evaluation:
+    """One trial: the rollout of ``x``'s policy (a job for `cpqplan.jobs`; ``ctx`` is the evaluator's context)."""
     from ..execute import execute
 
-    ctx = _CONTEXT
     space: PolicySpace = ctx["space"]
     began = time.perf_counter()
     rollout = execute(ctx["plan"], ctx["problem"], policy=space.policy(x), params=ctx["robot"],
                       max_time=ctx["max_time"])
     parts = reward_parts(rollout, n_actions=len(space.base), x0=ctx["x0"], x_goal=ctx["x_goal"],
-                         max_time=ctx["max_time"])
+                         max_time=ctx["max_time"], timed=space.base.timed)
     pos = rollout.series.get("pos_x")
     return Evaluation(parts.total, bool(rollout.success), rollout.reason, int(rollout.last_action),
                       float(pos.max()) if pos is not None and len(pos) else ctx["x0"], rollout.time_to_goal,
@@ -88,37 +79,32 @@ def _evaluate(x: Sequence[float]) -> Evaluation:
 
 
 class RolloutEvaluator:
-    """Evaluates parameter vectors by closed-loop rollouts, serially (``workers=1``) or in a process pool.
+    """Evaluates parameter vectors by closed-loop rollouts through a `cpqplan.jobs` executor: in this process
+    (``workers=1``), in local processes, or on Dask (``executor="dask"``, ``scheduler``).
 
-    The context (plan, problem, space, robot) is sent to each worker once, by the pool's initializer, and
-    cached there for every later rollout (plans, problems and `RobotParams` pickle)."""
+    The context (plan, problem, space, robot) goes to each worker once and is kept there for every later
+    rollout (plans, problems and `RobotParams` pickle)."""
 
     def __init__(self, plan: Any, problem: Any, space: PolicySpace, robot: Any, *, max_time: float = 60.0,
-                 workers: int = 1) -> None:
+                 workers: int = 1, executor: str = "processes", scheduler: str | None = None) -> None:
+        from ..jobs import make_executor
+
         self.context = {"plan": plan, "problem": problem, "space": space, "robot": robot, "max_time": max_time,
                         "x0": robot.x0 * 100, "x_goal": robot.x_goal * 100}
-        self.workers = max(1, int(workers))
-        self.pool: ProcessPoolExecutor | None = None
+        self.jobs = make_executor(executor, workers=workers, scheduler=scheduler, context=self.context)
         self.evaluations = 0
-        if self.workers > 1:
-            self.pool = ProcessPoolExecutor(self.workers, initializer=_set_context, initargs=(self.context,))
 
     @property
     def parallel(self) -> bool:
-        return self.pool is not None
+        return self.jobs.parallel
 
     def __call__(self, xs: Sequence[Sequence[float]]) -> list[Evaluation]:
         xs = [list(map(float, x)) for x in xs]
         self.evaluations += len(xs)
-        if self.pool is None:
-            _set_context(self.context)
-            return [_evaluate(x) for x in xs]
-        return list(self.pool.map(_evaluate, xs))
+        return self.jobs.map(_evaluate, xs)
 
     def close(self) -> None:
-        if self.pool is not None:
-            self.pool.shutdown()
-            self.pool = None
+        self.jobs.close()
 
     def __enter__(self) -> RolloutEvaluator:
         return self

@@ -19,12 +19,13 @@ so a value never sits on a landmark the plan does not visit. A control at a land
 approach speed) but at least the skill's minimum creep. Durations range over the refinement's
 ``duration_range`` (capped at ``DURATION_CAP``).
 
-**Without the plan** (the baseline arm) every parameter of every action ranges over the control's full
-physical range: speed −v_max..v_max, flipper −180..180 deg, heading 0..180 deg, duration 0..``DURATION_CAP``.
-The set of parameters is the same in both arms (one layout), only the ranges differ.
+**Without the plan** (the baseline arm, `segment_space`) the policy is ``timed_segments``: as many segments as
+the plan has actions, each with a track speed (± the motors' limit, 40 cm/s), a flipper angle (−180..180 deg),
+a heading (0..180 deg) and a duration (0..``SEGMENT_CAP``), run one after the other by the same executor and
+skills; nothing else of the plan (no states, no end conditions, no ranges) reaches it.
 
-A parameter vector maps to a `Policy` with `dataclasses.replace` on the derived policy's `ActionPolicy`
-records (`PolicySpace.policy`).
+A parameter vector maps to a `Policy` with `dataclasses.replace` on the base policy's `ActionPolicy` records
+(`PolicySpace.policy`; a timed segment's ``duration`` is its ``hold``).
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from ..execute import Policy, derive_policy
+from ..execute import Policy, derive_policy, timed_segments
 from ..execute.abstraction import numeric_landmarks
 from ..execute.policy import TIMEOUT_FACTOR, TIMEOUT_SLACK
 from ..execute.skills import ARRIVE_MIN
@@ -44,7 +45,8 @@ from ..execute.skills import ARRIVE_MIN
 MARGIN = 0.02  # fraction of a range's width cut off each end
 FLIPPER_RANGE = (-180.0, 180.0)  # deg, the hinge turns all the way round
 HEADING_RANGE = (0.0, 180.0)  # deg, hd is |yaw|
-DURATION_CAP = 60.0  # s, the longest expected duration of one action either arm may choose
+DURATION_CAP = 60.0  # s, the longest expected duration of one plan action the learner may choose
+SEGMENT_CAP = 20.0  # s, the longest baseline segment (the plans' actions take 0.5-15 s)
 FIELDS = ("speed", "arrive_speed", "flipper", "heading", "duration")
 
 
@@ -141,7 +143,9 @@ class PolicySpace:
         for p, v in zip(self.parameters, x, strict=True):
             v = float(v)
             ch = changes.setdefault(p.index, {})
-            if p.field == "duration":
+            if p.field == "duration" and self.base.timed:
+                ch["hold"] = v
+            elif p.field == "duration":
                 ch["expected_duration"] = v
                 ch["timeout"] = TIMEOUT_FACTOR * v + TIMEOUT_SLACK
             else:
@@ -178,7 +182,7 @@ def state_ranges(plan: Any) -> list[dict[str, tuple[float, float]]]:
 
 
 def policy_space(plan: Any, *, values: Sequence[Mapping[str, float]] | None = None, refinement: Any = None,
-                 policy: Policy | None = None, with_plan: bool = True, margin: float = MARGIN,
+                 policy: Policy | None = None, margin: float = MARGIN,
                  durations: bool = False, v_max: float | None = None) -> PolicySpace:
     """The `PolicySpace` of ``plan`` (module docstring). ``values`` (a refinement's per-state numbers) set the
     derived policy, the initial point; ``refinement`` (a `cpqplan.refine.Refinement`) supplies its ``ranges``
@@ -190,10 +194,8 @@ def policy_space(plan: Any, *, values: Sequence[Mapping[str, float]] | None = No
         ranges = refinement.ranges
     else:
         ranges = state_ranges(plan)
-    lms = numeric_landmarks(plan.model)
     vname = base.speed_quantity
-    finite_v = [abs(v) for v in lms[vname] if math.isfinite(v)]
-    vmax = v_max if v_max is not None else (max(finite_v) if finite_v else 10.0)
+    vmax = v_max if v_max is not None else _landmark_speed(plan.model, vname)
     speed_phys = (-vmax, vmax)
     ref_actions = refinement.policy.actions if refinement is not None and refinement.policy is not None else None
 
@@ -206,50 +208,52 @@ def policy_space(plan: Any, *, values: Sequence[Mapping[str, float]] | None = No
         states = range(act.start, act.end + 1)
         # --- speed (or the arrive creep)
         if act.arrive:
-            if with_plan:
-                lo, hi = _hull([ranges[s][vname] for s in range(max(act.start - 1, 0), act.end + 1)])
-                lo, hi = _shrink(lo, hi, margin, speed_phys)
-                sign = 1.0 if act.arrive_speed >= 0 else -1.0
-                near = min(abs(lo), abs(hi)) if lo * hi > 0 else 0.0  # the slowest approach speed allowed
-                fast = max(max(abs(lo), abs(hi)), ARRIVE_MIN)
-                slow = min(max(near, ARRIVE_MIN), fast)
-                lo, hi = (slow, fast) if sign > 0 else (-fast, -slow)
-            else:
-                lo, hi = speed_phys
+            lo, hi = _hull([ranges[s][vname] for s in range(max(act.start - 1, 0), act.end + 1)])
+            lo, hi = _shrink(lo, hi, margin, speed_phys)
+            sign = 1.0 if act.arrive_speed >= 0 else -1.0
+            near = min(abs(lo), abs(hi)) if lo * hi > 0 else 0.0  # the slowest approach speed allowed
+            fast = max(max(abs(lo), abs(hi)), ARRIVE_MIN)
+            slow = min(max(near, ARRIVE_MIN), fast)
+            lo, hi = (slow, fast) if sign > 0 else (-fast, -slow)
             add(i, "arrive_speed", lo, hi, act.arrive_speed)
         else:
-            if with_plan:
-                cos_h = math.cos(math.radians(act.heading))
-                v_lo, v_hi = _shrink(*_hull([ranges[s][vname] for s in states]), margin, speed_phys)
-                if abs(cos_h) < 0.5:
-                    lo = hi = 0.0
-                else:
-                    lo, hi = sorted((v_lo / cos_h, v_hi / cos_h))
-            else:
-                lo, hi = speed_phys
+            cos_h = math.cos(math.radians(act.heading))
+            v_lo, v_hi = _shrink(*_hull([ranges[s][vname] for s in states]), margin, speed_phys)
+            lo, hi = (0.0, 0.0) if abs(cos_h) < 0.5 else sorted((v_lo / cos_h, v_hi / cos_h))
             add(i, "speed", lo, hi, act.speed)
         # --- flipper
-        if with_plan:
-            lo, hi = _shrink(*_hull([ranges[s]["theta_f"] for s in states]), margin, FLIPPER_RANGE)
-        else:
-            lo, hi = FLIPPER_RANGE
-        add(i, "flipper", lo, hi, act.flipper)
+        add(i, "flipper", *_shrink(*_hull([ranges[s]["theta_f"] for s in states]), margin, FLIPPER_RANGE),
+            act.flipper)
         # --- heading, where the action turns
         if act.turning:
-            if with_plan:
-                lo, hi = _shrink(*_hull([ranges[s]["hd"] for s in range(max(act.start - 1, 0), act.end + 1)]),
-                                 margin, HEADING_RANGE)
-            else:
-                lo, hi = HEADING_RANGE
+            lo, hi = _shrink(*_hull([ranges[s]["hd"] for s in range(max(act.start - 1, 0), act.end + 1)]),
+                             margin, HEADING_RANGE)
             add(i, "heading", lo, hi, act.heading)
         # --- duration (optional)
         if durations:
-            if with_plan and ref_actions is not None and i < len(ref_actions):
+            if ref_actions is not None and i < len(ref_actions):
                 d_lo, d_hi = ref_actions[i].duration_range
                 lo, hi = _shrink(d_lo, min(d_hi, DURATION_CAP), margin, (0.0, DURATION_CAP))
-            elif with_plan:
-                lo, hi = 0.5 * act.expected_duration, min(2.0 * act.expected_duration, DURATION_CAP)
             else:
-                lo, hi = 0.0, DURATION_CAP
+                lo, hi = 0.5 * act.expected_duration, min(2.0 * act.expected_duration, DURATION_CAP)
             add(i, "duration", lo, hi, act.expected_duration)
-    return PolicySpace(base, tuple(params), with_plan)
+    return PolicySpace(base, tuple(params), True)
+
+
+def segment_space(model: Any, n: int, *, v_max: float | None = None) -> PolicySpace:
+    """The baseline's space: ``n`` timed segments, each control and the duration over its full physical range
+    (module docstring); the initial point is the box's centre."""
+    base = timed_segments(model, n)
+    vmax = v_max if v_max is not None else _landmark_speed(model, base.speed_quantity)
+    params: list[Parameter] = []
+    for i in range(n):
+        for name, (lo, hi) in (("speed", (-vmax, vmax)), ("flipper", FLIPPER_RANGE), ("heading", HEADING_RANGE),
+                               ("duration", (0.0, SEGMENT_CAP))):
+            params.append(Parameter(i, name, lo, hi, (lo + hi) / 2))
+    return PolicySpace(base, tuple(params), False)
+
+
+def _landmark_speed(model: Any, vname: str) -> float:
+    """The largest finite |landmark value| of the speed quantity (10 without one)."""
+    finite = [abs(v) for v in numeric_landmarks(model)[vname] if math.isfinite(v)]
+    return max(finite) if finite else 10.0

@@ -1,0 +1,99 @@
+"""``cpqplan experiment learning``: trials to the first success with the plan against without it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from .experiment import experiment_app
+
+console = Console()
+
+
+def executor_option(value: str) -> str:
+    from cpqplan.jobs import KINDS
+
+    if value not in KINDS:
+        raise typer.BadParameter(f"{value!r}: choose one of {', '.join(KINDS)}")
+    return value
+
+
+@experiment_app.command("learning")
+def learning_cmd(
+    heights: Annotated[str, typer.Option(help="Approach 1 step heights, cm, comma-separated.")] = "10,15,20",
+    approach2: Annotated[bool, typer.Option("--approach2/--no-approach2",
+                                            help="Add the lowest height where the model gives Approach 2.")] = True,
+    seeds: Annotated[int, typer.Option(min=1, help="Seeds per height and arm (seed s: perturbation s).")] = 20,
+    budget: Annotated[int, typer.Option(min=1, help="Trials per run, both arms.")] = 200,
+    chains: Annotated[int, typer.Option(min=1, help="Metropolis-Hastings chains per run.")] = 4,
+    max_time: Annotated[float, typer.Option(min=1, help="Simulated seconds per trial.")] = 60.0,
+    executor: Annotated[str, typer.Option(callback=executor_option,
+                                          help="Where the runs go: serial, processes or dask.")] = "processes",
+    workers: Annotated[int, typer.Option(min=1, help="Local worker processes.")] = 2,
+    scheduler: Annotated[str | None, typer.Option(help="Dask scheduler address, tcp://HOST:PORT "
+                                                        "(--executor dask).")] = None,
+    out: Annotated[Path, typer.Option("--out", "-o", help="Folder for runs.jsonl (resumed if present), "
+                                      "learning.csv, learning.json and learning.png.")] = Path("learning"),
+    model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
+) -> None:
+    """With the plan against without: trials to the first success on perturbed robots (docs/learning.md)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from cpqplan.climb import height_text
+    from cpqplan.experiments import learning as L
+
+    from .app import _fail
+
+    chosen = tuple(h.strip() for h in heights.split(",") if h.strip())
+    for h in chosen:
+        try:
+            height_text(h)
+        except ValueError as exc:
+            raise typer.BadParameter(str(exc), param_hint="--heights") from None
+    if executor == "dask" and not scheduler:
+        raise typer.BadParameter("--executor dask needs --scheduler tcp://HOST:PORT", param_hint="--scheduler")
+    config = L.Config(chosen, approach2, seeds, budget, chains, max_time)
+    try:
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      console=console, transient=True) as progress:
+            planning = progress.add_task("planning", total=len(chosen) + approach2)
+            reports = L.prepare(config, model=model, on_plan=lambda r: progress.update(
+                planning, advance=1, description=f"planned {r.step_height}: {r.approach}"))
+            out.mkdir(parents=True, exist_ok=True)
+            log = out / "runs.jsonl"
+            total = len(L.jobs(config, reports))
+            task = progress.add_task("learning", total=total, completed=len(L.load_runs(log)))
+
+            def advance(r: L.Run) -> None:
+                got = f"success at trial {r.trials}" if r.success else f"no success in {r.count}"
+                progress.update(task, advance=1, description=f"{r.height} cm {r.arm} seed {r.seed}: {got}")
+            runs = L.run(config, reports, executor=executor, workers=workers, scheduler=scheduler, log=log,
+                         on_run=advance)
+    except Exception as exc:
+        _fail(exc)
+    summaries = L.summarise(runs)
+    plans = {h: {"approach": r.approach, "transitions": r.plan.length, "actions": len(r.plan.actions()),
+                 "plan_seconds": round(r.plan_seconds, 2)} for h, r in reports.items()}
+    L.write(out, config, runs, summaries, {"plans": plans, "executor": executor, "workers": workers})
+    verdicts = L.verdicts(summaries, budget)
+    view = Table(title=f"Learning on perturbed robots: {seeds} seeds, budget {budget} trials, {chains} chains",
+                 header_style="bold")
+    for col in ("step", "plan", "arm", "success", "median trials", "trials (min-max)", "trials/s", "target"):
+        view.add_column(col)
+    for s in summaries:
+        found = [t for t in s.trials if t is not None]
+        spread = f"{min(found)}-{max(found)}" if found else "-"
+        median = f"> {budget}" if s.median_trials is None else f"{s.median_trials:g}"
+        v = verdicts.get(s.height, {})
+        met = v.get("plan_median_ok") if s.arm == "plan" else v.get("baseline_ok")
+        target = "-" if v.get("met") is None else ("met" if met else "[red]missed[/]")
+        view.add_row(f"{s.height} cm", s.approach, "with the plan" if s.arm == "plan" else "no plan",
+                     f"{s.successes}/{s.seeds}", median, spread, f"{s.trials_per_second:.2f}", target)
+    console.print(view)
+    console.print(f"wrote {out / 'learning.csv'}, {out / 'learning.json'}, {out / 'learning.png'}")
+    if any(v["met"] is False for v in verdicts.values()):
+        raise typer.Exit(1)

@@ -1,0 +1,317 @@
+"""How much the plan helps the learner: trials to the first success with the plan's ranges against the same
+sampler over the full physical ranges without a plan (docs/experiments/learning.md).
+
+For each step height (and the Approach 2 plan at the lowest height where the model gives it) the climb is
+planned and refined once; then for each seed ``s`` the robot is perturbed by ``sample_perturbation(s)`` and
+both arms run `cpqplan.learn.learn` with seed ``s`` and the same budget:
+
+- ``plan``: the refined policy's parameters within the ranges the plan allows, starting at the refined point;
+- ``none``: as many timed segments as the plan has actions, each control and duration over its full physical
+  range, from a uniform random start (`segment_space`).
+
+One job per (height, arm, seed) goes through a `cpqplan.jobs` executor; finished jobs are appended to
+``runs.jsonl`` so an interrupted experiment resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import subprocess
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..climb import ClimbReport, plan_climb
+from ..domains.negotiator import Thresholds, classify
+from ..jobs import make_executor
+from ..learn import learn, sample_perturbation
+from ..robot import RobotParams
+
+ARMS = ("plan", "none")
+HEIGHTS = ("10", "15", "20")
+TARGET_PLAN_MEDIAN = 5  # trials, with the plan, on every Approach 1 height
+TARGET_RATIO = 10  # without the plan: at least this many times more trials, or failure within the budget
+
+
+@dataclass(frozen=True)
+class Config:
+    heights: tuple[str, ...] = HEIGHTS
+    approach2: bool = True  # add the lowest height where the model gives Approach 2
+    seeds: int = 20
+    budget: int = 200
+    chains: int = 4
+    max_time: float = 60.0  # s of simulated time per trial, both arms
+
+
+@dataclass
+class Run:
+    """One learner run: (height, arm, seed)."""
+
+    height: str
+    approach: str
+    arm: str
+    seed: int
+    perturbation: dict[str, float]
+    success: bool
+    trials: int | None
+    count: int
+    best_reward: float
+    curve: list[float]  # best reward so far, per counted trial
+    reasons: dict[str, int]  # how the counted trials ended
+    wall_time: float
+    evaluations: int
+
+    @property
+    def key(self) -> tuple[str, str, int]:
+        return self.height, self.arm, self.seed
+
+
+@dataclass
+class Summary:
+    """One (height, arm) cell over its seeds."""
+
+    height: str
+    approach: str
+    arm: str
+    seeds: int
+    successes: int
+    median_trials: float | None  # None: more than half the seeds failed within the budget
+    trials: list[int | None]
+    trials_per_second: float
+    wall_time: float
+    reasons: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def success_rate(self) -> float:
+        return self.successes / self.seeds if self.seeds else 0.0
+
+
+def lowest_approach2(report_of: Callable[[str], ClimbReport], model_parameters: dict[str, Any]) -> ClimbReport:
+    """The planned climb at the lowest whole-cm height where the model gives Approach 2, found by planning
+    upwards from the derived Approach 1 limit (``Thresholds``) until the plan is Approach 2."""
+    cm = {k: float(model_parameters[k].to("cm").magnitude) for k in ("f_length", "b_length", "drop")}
+    t = Thresholds.of(cm["f_length"], cm["b_length"], cm["drop"])
+    height = math.floor(t.approach1_up_to) + 1
+    while height <= t.approach2_up_to:
+        report = report_of(f"{height:g}")
+        if classify(report.plan).approach == 2:
+            return report
+        height += 1
+    raise RuntimeError(f"the model gives no Approach 2 plan between {t.approach1_up_to:g} and "
+                       f"{t.approach2_up_to:g} cm")
+
+
+def prepare(config: Config, *, model: str | Path | None = None,
+            on_plan: Callable[[ClimbReport], None] | None = None) -> dict[str, ClimbReport]:
+    """Plan and refine every height once (one CP-SAT worker: the same plans every run)."""
+
+    def report_of(height: str) -> ClimbReport:
+        return plan_climb(height, model=model, workers=1)
+
+    reports: dict[str, ClimbReport] = {}
+    for height in config.heights:
+        reports[height] = report_of(height)
+        if on_plan is not None:
+            on_plan(reports[height])
+    if config.approach2:
+        first = next(iter(reports.values()), None) or report_of(HEIGHTS[0])
+        a2 = lowest_approach2(report_of, first.problem.model.parameters)
+        reports[_height_key(a2)] = a2
+        if on_plan is not None:
+            on_plan(a2)
+    missing = [h for h, r in reports.items() if r.plan is None]
+    if missing:
+        raise RuntimeError(f"no plan for the step height(s) {', '.join(missing)}")
+    return reports
+
+
+def _height_key(report: ClimbReport) -> str:
+    return report.step_height.removesuffix(" cm")
+
+
+def _job(context: dict[str, Any], key: tuple[str, str, int]) -> Run:
+    """One learner run (a `cpqplan.jobs` job; the context holds the planned reports and the config)."""
+    height, arm, seed = key
+    report: ClimbReport = context["reports"][height]
+    config: Config = context["config"]
+    perturbation = sample_perturbation(seed)
+    robot = perturbation.apply(RobotParams.from_model(report.problem.model))
+    result = learn(report.plan, report.problem, refinement=report.refinement, values=report.refined_values,
+                   robot=robot, budget=config.budget, chains=config.chains, seed=seed, with_plan=arm == "plan",
+                   max_time=config.max_time)
+    curve, best = [], -math.inf
+    for r in result.history:
+        best = max(best, r)
+        curve.append(round(best, 3))
+    reasons = Counter(t.reason.split(" (")[0] for t in result.records)
+    return Run(height, report.approach, arm, seed, perturbation.as_dict(), result.success, result.trials,
+               result.count, round(result.best_reward, 3), curve, dict(reasons), round(result.wall_time, 3),
+               result.evaluations)
+
+
+def jobs(config: Config, heights: Iterable[str]) -> list[tuple[str, str, int]]:
+    """(height, arm, seed) for every cell, in a fixed order."""
+    return [(h, arm, s) for h in heights for arm in ARMS for s in range(config.seeds)]
+
+
+def load_runs(path: Path) -> list[Run]:
+    """The runs ``runs.jsonl`` holds (a resumed experiment skips them)."""
+    if not path.exists():
+        return []
+    return [Run(**json.loads(line)) for line in path.read_text().splitlines() if line.strip()]
+
+
+def run(config: Config, reports: dict[str, ClimbReport], *, executor: str = "serial", workers: int = 1,
+        scheduler: str | None = None, log: Path | None = None,
+        on_run: Callable[[Run], None] | None = None) -> list[Run]:
+    """Every (height, arm, seed) job not already in ``log`` (appended to as jobs finish); all runs, sorted."""
+    done = {r.key: r for r in load_runs(log)} if log is not None else {}
+    todo = [k for k in jobs(config, reports) if k not in done]
+    context = {"reports": reports, "config": config}
+    with make_executor(executor, workers=workers, scheduler=scheduler, context=context) as ex:
+        for _, result in ex.as_completed(_job, todo):
+            done[result.key] = result
+            if log is not None:
+                with log.open("a") as f:
+                    f.write(json.dumps(asdict(result)) + "\n")
+            if on_run is not None:
+                on_run(result)
+    order = {k: i for i, k in enumerate(jobs(config, reports))}
+    return sorted((r for r in done.values() if r.key in order), key=lambda r: order[r.key])
+
+
+def median_trials(trials: Sequence[int | None]) -> float | None:
+    """The median with a failure counted as more than any budget; None if a failure is the median."""
+    ranked = sorted(trials, key=lambda t: math.inf if t is None else t)
+    n = len(ranked)
+    if n == 0:
+        return None
+    mid = ranked[(n - 1) // 2], ranked[n // 2]
+    if None in mid:
+        return None
+    return statistics.mean(mid)
+
+
+def summarise(runs: Sequence[Run]) -> list[Summary]:
+    cells: dict[tuple[str, str], list[Run]] = {}
+    for r in runs:
+        cells.setdefault((r.height, r.arm), []).append(r)
+    out = []
+    for (height, arm), rs in cells.items():
+        wall = sum(r.wall_time for r in rs)
+        reasons: Counter[str] = Counter()
+        for r in rs:
+            reasons.update(r.reasons)
+        out.append(Summary(height, rs[0].approach, arm, len(rs), sum(r.success for r in rs),
+                           median_trials([r.trials for r in rs]), [r.trials for r in rs],
+                           sum(r.evaluations for r in rs) / wall if wall > 0 else 0.0, wall, dict(reasons)))
+    return out
+
+
+def verdicts(summaries: Sequence[Summary], budget: int) -> dict[str, dict[str, Any]]:
+    """Per height: the plan arm's median against ``TARGET_PLAN_MEDIAN`` (Approach 1 heights), and the
+    baseline's against ``TARGET_RATIO`` times it (or failure within the budget)."""
+    by = {(s.height, s.arm): s for s in summaries}
+    out = {}
+    for height in dict.fromkeys(s.height for s in summaries):
+        plan, none = by.get((height, "plan")), by.get((height, "none"))
+        if plan is None or none is None:
+            continue
+        approach1 = plan.approach.startswith("Approach 1")
+        plan_ok = plan.median_trials is not None and plan.median_trials <= TARGET_PLAN_MEDIAN
+        ratio = None
+        if plan.median_trials is not None and none.median_trials is not None:
+            ratio = none.median_trials / plan.median_trials
+        none_ok = plan.median_trials is not None and (none.median_trials is None or
+                                                      none.median_trials >= TARGET_RATIO * plan.median_trials)
+        out[height] = {"approach": plan.approach, "approach1": approach1, "plan_median_ok": plan_ok,
+                       "baseline_ratio": ratio, "baseline_ok": none_ok,
+                       "met": (plan_ok and none_ok) if approach1 else None, "budget": budget}
+    return out
+
+
+def commit() -> str:
+    """The source commit the experiment ran on (recorded in its output), or "unknown" outside a checkout."""
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
+                             cwd=Path(__file__).parent)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return out.stdout.strip() if out.returncode == 0 else "unknown"
+
+
+def runs_csv(runs: Sequence[Run]) -> str:
+    header = ["height", "approach", "arm", "seed", "friction", "com", "torque", "success", "trials", "count",
+              "best_reward", "evaluations", "wall_time"]
+    lines = [",".join(header)]
+    for r in runs:
+        p = r.perturbation
+        lines.append(",".join(str(v) for v in (
+            r.height, r.approach, r.arm, r.seed, round(p["friction"], 4), round(p["com"], 4), round(p["torque"], 4),
+            r.success, "" if r.trials is None else r.trials, r.count, r.best_reward, r.evaluations, r.wall_time)))
+    return "\n".join(lines) + "\n"
+
+
+def curve_band(runs: Sequence[Run], budget: int) -> tuple[list[float], list[float], list[float]]:
+    """Median and 25/75 % of the best-so-far reward per trial over seeds; a run that stopped at its first
+    success keeps its best reward for the rest of the budget."""
+    import numpy as np
+
+    grid = np.full((len(runs), budget), np.nan)
+    for i, r in enumerate(runs):
+        c = r.curve[:budget]
+        if c:
+            grid[i, :len(c)] = c
+            grid[i, len(c):] = c[-1]
+    q = np.nanpercentile(grid, [25, 50, 75], axis=0)
+    return q[1].tolist(), q[0].tolist(), q[2].tolist()
+
+
+def plot(runs: Sequence[Run], budget: int, path: Path) -> None:
+    """Learning curves: best reward against trial, median and a 25-75 % band over seeds, per height."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    heights = list(dict.fromkeys(r.height for r in runs))
+    fig, axes = plt.subplots(1, len(heights), figsize=(max(6.0, 3.6 * len(heights)), 3.4), sharey=True,
+                             squeeze=False)
+    colours = {"plan": "tab:green", "none": "tab:red"}
+    labels = {"plan": "with the plan", "none": "no plan (full ranges)"}
+    for ax, height in zip(axes[0], heights, strict=True):
+        for arm in ARMS:
+            rs = [r for r in runs if r.height == height and r.arm == arm]
+            if not rs:
+                continue
+            med, lo, hi = curve_band(rs, budget)
+            xs = range(1, len(med) + 1)
+            ax.plot(xs, med, color=colours[arm], label=labels[arm])
+            ax.fill_between(xs, lo, hi, color=colours[arm], alpha=0.25, linewidth=0)
+        ax.axhline(100, color="grey", linestyle=":", linewidth=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel("trial")
+        ax.set_title(f"{height} cm: {next(r.approach for r in runs if r.height == height)}", fontsize=9)
+    axes[0][0].set_ylabel("best reward so far")
+    axes[0][0].legend(fontsize=8, loc="lower right")
+    fig.suptitle("Learning on perturbed robots: median and 25-75 % over seeds (success: reward > 100)",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write(out: Path, config: Config, runs: Sequence[Run], summaries: Sequence[Summary],
+          extra: dict[str, Any]) -> None:
+    """learning.csv (one row per run), learning.json (everything) and learning.png into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "learning.csv").write_text(runs_csv(runs))
+    (out / "learning.json").write_text(json.dumps({
+        "format": "cpqplan.learning", "commit": commit(), "config": asdict(config), **extra,
+        "summary": [{**asdict(s), "success_rate": s.success_rate} for s in summaries],
+        "verdicts": verdicts(summaries, config.budget), "runs": [asdict(r) for r in runs]}, indent=1) + "\n")
+    plot(runs, config.budget, out / "learning.png")
