@@ -421,9 +421,11 @@ def _register_subcommands() -> None:
     from . import learning  # noqa: F401  (registers `experiment learning`)
     from .climb import climb_cmd
     from .experiment import experiment_app
+    from .run import run_cmd
 
     app.add_typer(experiment_app, name="experiment")
     app.command("climb")(climb_cmd)
+    app.command("run")(run_cmd)
 
 
 _register_subcommands()

@@ -9,7 +9,7 @@ flipper torque). docs/learning.md has the details and the measurements.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -76,7 +76,8 @@ def learn(plan: Any, problem: Any, *, values: Sequence[Mapping[str, float]] | No
           with_plan: bool = True, workers: int = 1, refinement: Any = None, start: str | None = None,
           temperature: float | None = None, step: float | None = None, max_time: float = 60.0,
           durations: bool = False, resume: str | Path | None = None, save: str | Path | None = None,
-          executor: str = "processes", scheduler: str | None = None) -> LearnResult:
+          executor: str = "processes", scheduler: str | None = None,
+          on_trial: Callable[[Trial], None] | None = None) -> LearnResult:
     """Search the policy of ``plan`` on ``robot`` (default: the nominal robot of ``problem``) for a success.
 
     ``values``/``refinement`` give the starting set-points (and, with a refinement, its ranges and duration
@@ -85,7 +86,8 @@ def learn(plan: Any, problem: Any, *, values: Sequence[Mapping[str, float]] | No
     local processes (``executor="processes"``) or on Dask (``executor="dask"``, ``scheduler``), with the same
     trial count as serial. Without the plan (``with_plan=False``) the space is `segment_space`: as many timed
     segments as the plan has actions, the track speed up to the motors' limit. ``resume`` loads a saved sampler
-    and continues it; ``save`` writes the sampler's state (JSON) at the end.
+    and continues it; ``save`` writes the sampler's state (JSON) at the end; ``on_trial`` sees every counted
+    trial (progress output).
     """
     from .sampler import STEP, TEMPERATURE
 
@@ -101,7 +103,7 @@ def learn(plan: Any, problem: Any, *, values: Sequence[Mapping[str, float]] | No
                           temperature=temperature or TEMPERATURE, step=step or STEP)
     with RolloutEvaluator(plan, problem, space, robot, max_time=max_time, workers=workers, executor=executor,
                           scheduler=scheduler) as evaluator:
-        sampler.run(evaluator, budget)
+        sampler.run(evaluator, budget, on_trial)
     if save is not None:
         sampler.save(save)
     best = sampler.best

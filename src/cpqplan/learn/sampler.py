@@ -157,6 +157,7 @@ class Sampler:
         self.success_trial: int | None = None
         self.wall_time = 0.0
         self.evaluations = 0
+        self.on_trial: Callable[[Trial], None] | None = None
 
     # ----- bookkeeping
     @property
@@ -210,10 +211,14 @@ class Sampler:
                                  ev.reason, ev.last_action, ev.reached, list(x)))
         if ev.success and self.success_trial is None:
             self.success_trial = self.count
+        if self.on_trial is not None:
+            self.on_trial(self.trials[-1])
 
-    def run(self, evaluate: Evaluate, budget: int) -> Sampler:
-        """Count trials until ``budget`` (in total, earlier runs included) or the first success."""
+    def run(self, evaluate: Evaluate, budget: int, on_trial: Callable[[Trial], None] | None = None) -> Sampler:
+        """Count trials until ``budget`` (in total, earlier runs included) or the first success; ``on_trial``
+        sees each counted trial (progress bars)."""
         began = time.perf_counter()
+        self.on_trial = on_trial
         lazy = not getattr(evaluate, "parallel", False)
         while not self.done and self.count < budget:
             saved = [rng.bit_generator.state for rng in self.rngs]

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import cvxpy as cp
 import numpy as np
@@ -69,6 +69,29 @@ class Refinement:
         if self.values is None:
             raise ValueError("an infeasible refinement has no values")
         return self.values[state][name]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: status, per-state values, durations and the per-action policy (inf as null)."""
+
+        def num(v: float) -> float | None:
+            return float(v) if math.isfinite(v) else None
+
+        policy = None
+        if self.policy is not None:
+            policy = [{"action": a.number, "states": [a.start, a.end], "controls": a.controls,
+                       "setpoints": {k: {"value": num(s.value), "unit": s.unit, "low": num(s.low), "high": num(s.high),
+                                         "average": None if s.average is None else num(s.average)}
+                                     for k, s in a.setpoints.items()},
+                       "duration_s": num(a.duration), "duration_range_s": [num(v) for v in a.duration_range],
+                       "until": a.until, "targets": {k: num(v) for k, v in a.targets.items()}}
+                      for a in self.policy.actions]
+        return {"format": "cpqplan.refinement", "status": self.status, "objective": self.objective,
+                "margin": self.margin, "total_duration_s": self.total_duration,
+                "rates_consistent": self.rates_consistent, "solve_time_s": round(self.solve_time, 4),
+                "units": dict(zip(self.quantities, self.units, strict=True)),
+                "values": None if self.values is None else [{k: num(v) for k, v in row.items()} for row in self.values],
+                "durations_s": self.durations, "policy": policy,
+                "infeasible": [{"group": v.group.label, "slack": v.slack} for v in self.infeasible]}
 
 
 class Refiner:

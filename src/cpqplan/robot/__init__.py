@@ -7,7 +7,7 @@ commands), ``observe`` (the model's quantities from the simulated state), ``scen
 
 from .drive import Command, Drive, set_tracks
 from .observe import Observer, observe
-from .params import RobotParams
+from .params import RobotParams, simulated
 from .scenario import initial_pose
 from .world import Pose, World, build, build_world, make_spec, reset
 
@@ -25,4 +25,5 @@ __all__ = [
     "observe",
     "reset",
     "set_tracks",
+    "simulated",
 ]

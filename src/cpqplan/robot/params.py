@@ -13,6 +13,14 @@ from typing import Any
 
 #: The qualitative model's parameters that set the simulated world's dimensions.
 MODEL_DIMENSIONS = ("x0", "x_step", "x_goal", "h_step", "f_length", "b_length", "v_max")
+DRIVEN = ("pos_x", "pos_y", "v", "hd", "theta_f", "theta_b")  # what the executor observes and commands
+
+
+def simulated(model: Any) -> bool:
+    """Can the simulator build a robot for ``model`` (a compiled model) and execute its plans? It needs the
+    model's dimensions (``MODEL_DIMENSIONS``) and the quantities the executor observes and drives (``DRIVEN``)."""
+    names = {q.name for q in model.quantities}
+    return all(p in model.parameters for p in MODEL_DIMENSIONS) and all(q in names for q in DRIVEN)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,72 @@
+"""``cpqplan run MODEL``: plan -> refine -> execute -> learn if needed, into a report folder."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from .app import JsonOpt, ModelArg, QuantOpt, ScenarioOpt, SetOpt, _fail, _overrides
+from .climb import EXECUTION_FAILED
+
+console = Console()
+
+
+def run_cmd(
+    model: ModelArg,
+    scenario: ScenarioOpt = None,
+    set_: SetOpt = None,
+    quantitative: QuantOpt = None,
+    out: Annotated[Path, typer.Option("--out", "-o", help="The report folder.")] = Path("run"),
+    perturb: Annotated[int | None, typer.Option(help="Execute on a robot perturbed by this seed (friction, centre "
+                                                     "of mass, flipper torque; docs/learning.md).")] = None,
+    learn_budget: Annotated[int, typer.Option(min=0, help="Learner's trial budget if the refined policy fails "
+                                                          "(0: no learning).")] = 200,
+    video: Annotated[str | None, typer.Option(help="Also write a video of the final rollout: gif or mp4.")] = None,
+    workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: the same plan every run).")] = 1,
+    max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried.")] = 40,
+    max_time: Annotated[float, typer.Option(min=1, help="Simulated seconds per rollout.")] = 120.0,
+    as_json: JsonOpt = False,
+) -> None:
+    """The whole pipeline on one problem; writes plan, policy, rollout, plots, video and a summary."""
+    from rich.markdown import Markdown
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from cpqplan.pipeline import markdown, run
+
+    if video is not None and video not in ("gif", "mp4"):
+        raise typer.BadParameter(f"{video!r}: use gif or mp4", param_hint="--video")
+    if video == "mp4":
+        from cpqplan.robot.render import mp4_available
+
+        if not mp4_available():
+            raise typer.BadParameter("mp4 needs the ffmpeg program, which is not installed: use gif",
+                                     param_hint="--video")
+    overrides = _overrides(set_)
+    try:
+        with Progress(TextColumn("{task.description:<8}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      console=console, transient=True) as progress:
+            tasks: dict[str, int] = {}
+
+            def tell(stage: str, done: int, total: int) -> None:
+                if stage not in tasks:
+                    tasks[stage] = progress.add_task(stage, total=total)
+                progress.update(tasks[stage], completed=done, total=total)
+
+            report = run(model, scenario, overrides=overrides, quantitative=quantitative, out=out, workers=workers,
+                         max_horizon=max_horizon, perturbation=perturb, learn_budget=learn_budget,
+                         max_time=max_time, video=video, progress=tell)
+    except Exception as exc:
+        _fail(exc)
+    if as_json:
+        console.print_json(json.dumps(report.summary()))
+    else:
+        console.print(Markdown(markdown(report)))
+        console.print(f"report folder: {out}", highlight=False)
+    if report.plan is None:
+        raise typer.Exit(report.status.exit_code)
+    if report.success is False:
+        raise typer.Exit(EXECUTION_FAILED)

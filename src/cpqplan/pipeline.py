@@ -1,0 +1,260 @@
+"""The whole Multi-Strategy pipeline for one problem: plan -> refine -> execute -> learn if needed -> report.
+
+``run(model, scenario)`` plans with CP-SAT (shortest, cheapest, fewest actions; one worker, so the same
+call gives the same plan), refines the plan's numbers with cvxpy, and, for a model the simulator knows (the
+Negotiator: `cpqplan.robot.simulated`), executes the refined policy closed-loop in MuJoCo on the robot
+(optionally perturbed); if the rollout fails, the trial-and-error learner searches the plan's ranges and the
+best policy found is executed again. With ``out`` it writes a report folder:
+
+| file | what |
+|---|---|
+| ``plan.json`` | the plan (the versioned plan format the validator reads) |
+| ``plan.png`` | the plan's qualitative trajectory (`plan_plot`) |
+| ``refinement.json`` | the refined values, durations and per-action set-points |
+| ``policy.json`` | the executed policy: per action set-points, end condition, time-out |
+| ``rollout.csv``, ``rollout.json``, ``rollout.png`` | the final rollout's series, record and plot |
+| ``learning.json`` | the learner's trials (when it ran) |
+| ``climb.gif`` / ``climb.mp4`` | a video of the final rollout (``video``) |
+| ``summary.md``, ``summary.json`` | what happened at each stage, with timings |
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .execute import Policy, Rollout, derive_policy, execute
+from .model.problem import Problem, load_problem
+from .plan import Plan
+from .refine import Refinement, refine
+from .shipped import resolve_model
+from .solve import PlanResult, solve
+from .status import Status
+
+Progress = Callable[[str, int, int], None]  # (stage, done, total)
+STAGES = ("plan", "refine", "execute", "learn", "report")
+
+
+@dataclass
+class RunReport:
+    """What each stage produced; ``stages`` holds the wall time (s) of each that ran."""
+
+    model: str
+    scenario: str | None
+    problem: Problem
+    result: PlanResult
+    refinement: Refinement | None = None
+    refinement_error: str = ""
+    simulated: bool = False  # the model has a simulator: execution and learning ran
+    perturbation: dict[str, float] | None = None
+    first_rollout: Rollout | None = None  # the refined policy's
+    rollout: Rollout | None = None  # the final one (the learnt policy's when learning ran)
+    policy: Policy | None = None
+    learning: Any = None  # cpqplan.learn.LearnResult
+    stages: dict[str, float] = field(default_factory=dict)
+    files: list[str] = field(default_factory=list)
+
+    @property
+    def plan(self) -> Plan | None:
+        return self.result.plan
+
+    @property
+    def status(self) -> Status:
+        return self.result.status
+
+    @property
+    def success(self) -> bool | None:
+        """Reached the goal on the simulated robot; None where nothing is simulated (or there is no plan)."""
+        return None if self.rollout is None else self.rollout.success
+
+    def summary(self) -> dict[str, Any]:
+        plan = self.plan
+        out: dict[str, Any] = {
+            "model": self.model, "scenario": self.scenario, "plan_status": self.status.value,
+            "plan_length": plan.length if plan else None, "actions": len(plan.actions()) if plan else None,
+            "simulated": self.simulated, "success": self.success,
+            "stages_s": {k: round(v, 3) for k, v in self.stages.items()}}
+        if plan is not None and plan.model.name == "negotiator_step":
+            from .domains.negotiator import classify
+
+            out["approach"] = classify(plan).label
+        if self.refinement is not None:
+            out["refinement"] = {"status": self.refinement.status, "total_duration_s": self.refinement.total_duration,
+                                 "infeasible": [v.group.label for v in self.refinement.infeasible][:10]}
+        elif self.refinement_error:
+            out["refinement"] = {"status": "failed", "reason": self.refinement_error}
+        if self.perturbation is not None:
+            out["perturbation"] = self.perturbation
+        if self.first_rollout is not None:
+            out["refined_policy_rollout"] = self.first_rollout.summary()
+        if self.learning is not None:
+            out["learning"] = self.learning.summary()
+        if self.rollout is not None:
+            out["rollout"] = self.rollout.summary()
+        return out
+
+
+def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[str, str] | None = None,
+        quantitative: bool | None = None, out: str | Path | None = None, workers: int = 1, max_horizon: int = 40,
+        perturbation: Any = None, learn_budget: int = 200, learn_chains: int = 4, max_time: float = 120.0,
+        video: str | None = None, progress: Progress | None = None) -> RunReport:
+    """Run the pipeline (module docstring) on ``model`` (a file or a shipped model's name) and ``scenario``.
+
+    ``perturbation`` (a `cpqplan.learn.Perturbation`, or a seed for ``sample_perturbation``) executes on a
+    perturbed robot (the simulated robot is not the planner's model: what the learner is for);
+    ``learn_budget`` 0 turns learning off; ``video`` is ``"gif"`` or ``"mp4"`` (written to ``out``)."""
+    tell = progress or (lambda stage, done, total: None)
+    path, source = resolve_model(str(model))
+    problem = load_problem(path, scenario, overrides=dict(overrides or {}), quantitative=quantitative, source=source)
+    tell("plan", 0, 1)
+    began = time.perf_counter()
+    result = solve(problem, engine="cpsat", workers=workers, min_actions=True, max_horizon=max_horizon)
+    report = RunReport(str(model), scenario, problem, result, stages={"plan": time.perf_counter() - began})
+    tell("plan", 1, 1)
+    if result.plan is not None:
+        _refine(report)
+        _simulate(report, perturbation=perturbation, learn_budget=learn_budget, learn_chains=learn_chains,
+                  max_time=max_time, video=video, out=out, tell=tell)
+    if out is not None:
+        tell("report", 0, 1)
+        began = time.perf_counter()
+        write_report(report, Path(out))
+        report.stages["report"] = time.perf_counter() - began
+        tell("report", 1, 1)
+    return report
+
+
+def _refine(report: RunReport) -> None:
+    began = time.perf_counter()
+    try:
+        report.refinement = refine(report.plan, report.problem)
+    except RuntimeError as exc:  # no verdict from any solver: the plan's own numbers still give set-points
+        report.refinement_error = str(exc)
+    report.stages["refine"] = time.perf_counter() - began
+
+
+def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_chains: int,
+              max_time: float, video: str | None, out: str | Path | None, tell: Progress) -> None:
+    from .robot import RobotParams, simulated
+
+    plan, problem = report.plan, report.problem
+    if not simulated(problem.model):
+        return
+    report.simulated = True
+    report.policy = derive_policy(plan, values=_values(report.refinement))
+    robot = RobotParams.from_model(problem.model)
+    if perturbation is not None:
+        from .learn import sample_perturbation
+
+        p = sample_perturbation(perturbation) if isinstance(perturbation, int) else perturbation
+        robot, report.perturbation = p.apply(robot), p.as_dict()
+    record = None
+    if video is not None and out is not None:
+        Path(out).mkdir(parents=True, exist_ok=True)
+        record = Path(out) / f"climb.{video}"
+    tell("execute", 0, 1)
+    began = time.perf_counter()
+    report.first_rollout = report.rollout = execute(plan, problem, params=robot, max_time=max_time,
+                                                    policy=report.policy, record=record)
+    report.stages["execute"] = time.perf_counter() - began
+    tell("execute", 1, 1)
+    if not report.rollout.success and learn_budget > 0:
+        from .learn import learn
+
+        tell("learn", 0, learn_budget)
+        began = time.perf_counter()
+        report.learning = learn(plan, problem, refinement=report.refinement, values=_values(report.refinement),
+                                robot=robot, budget=learn_budget, chains=learn_chains, max_time=max_time,
+                                on_trial=lambda trial: tell("learn", trial.trial, learn_budget))
+        report.stages["learn"] = time.perf_counter() - began
+        report.policy = report.learning.policy()  # the best point found, a success or not
+        tell("execute", 0, 1)  # the learnt policy's rollout (and video) is the report's
+        report.rollout = execute(plan, problem, params=robot, max_time=max_time, policy=report.policy, record=record)
+        tell("execute", 1, 1)
+
+
+def _values(refinement: Refinement | None) -> list[dict[str, float]] | None:
+    return refinement.values if refinement is not None and refinement.status == "optimal" else None
+
+
+def policy_dict(policy: Policy) -> dict[str, Any]:
+    """The executed policy as JSON: per action its set-points, end condition and time bounds."""
+    actions = []
+    for a in policy.actions:
+        record = asdict(a)
+        record["targets"] = [{"quantity": t.name, "magnitude": t.magnitude, "value": t.value} for t in a.targets]
+        record["arrive"] = [{"quantity": x.name, "value": x.value} for x in a.arrive]
+        actions.append({k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in record.items()})
+    return {"format": "cpqplan.policy", "position": policy.position, "speed": policy.speed_quantity,
+            "actions": actions}
+
+
+def markdown(report: RunReport) -> str:
+    s = report.summary()
+    lines = [f"# {report.model}" + (f", scenario {report.scenario}" if report.scenario else ""), "",
+             "| stage | result | s |", "|---|---|---|"]
+    plan = report.plan
+    lines.append(f"| plan | {s['plan_status']}" + (f": {plan.length} transitions, {s['actions']} actions"
+                                                     if plan else "") + (f", {s['approach']}" if "approach" in s
+                                                                          else "") +
+                 f" | {report.stages.get('plan', 0):.2f} |")
+    if "refinement" in s:
+        r = s["refinement"]
+        what = r["status"] + (f", {r['total_duration_s']:.1f} s planned" if r.get("total_duration_s") else "")
+        lines.append(f"| refine | {what} | {report.stages.get('refine', 0):.2f} |")
+    if report.first_rollout is not None:
+        lines.append(f"| execute | {_rollout_text(report.first_rollout)} | {report.stages.get('execute', 0):.2f} |")
+    elif plan is not None and not report.simulated:
+        lines.append("| execute | not simulated: the model has no simulator | - |")
+    if report.learning is not None:
+        lr = report.learning
+        what = f"success at trial {lr.trials}" if lr.success else f"no success in {lr.count} trials"
+        lines.append(f"| learn | {what} (best reward {lr.best_reward:.1f}) | {report.stages.get('learn', 0):.2f} |")
+        lines.append(f"| final rollout | {_rollout_text(report.rollout)} | - |")
+    if report.perturbation is not None:
+        p = report.perturbation
+        lines += ["", f"Robot perturbed: friction {p['friction']:+.1%}, centre of mass {100 * p['com']:+.1f} cm, "
+                      f"flipper torque {p['torque']:+.1%}."]
+    if report.files:
+        lines += ["", "Files: " + ", ".join(f"`{f}`" for f in report.files)]
+    return "\n".join(lines) + "\n"
+
+
+def _rollout_text(r: Rollout) -> str:
+    if r.success:
+        return f"goal reached in {r.time_to_goal:.1f} s (peak pitch {r.peak_pitch:.0f} deg)"
+    return f"failed: {r.reason} at action {r.last_action}"
+
+
+def write_report(report: RunReport, out: Path) -> None:
+    """The report folder (module docstring). Files are written only for the stages that ran."""
+    from .plan_plot import plot_plan
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = [f for f in ("climb.gif", "climb.mp4") if (out / f).exists()]
+    if report.plan is not None:
+        (out / "plan.json").write_text(json.dumps(report.plan.to_dict(report.status), indent=2) + "\n")
+        plot_plan(report.plan, out / "plan.png")
+        written += ["plan.json", "plan.png"]
+    if report.refinement is not None:
+        (out / "refinement.json").write_text(json.dumps(report.refinement.to_dict(), indent=1) + "\n")
+        written.append("refinement.json")
+    if report.policy is not None:
+        (out / "policy.json").write_text(json.dumps(policy_dict(report.policy), indent=1) + "\n")
+        written.append("policy.json")
+    if report.rollout is not None:
+        report.rollout.to_csv(out / "rollout.csv")
+        report.rollout.to_json(out / "rollout.json")
+        report.rollout.plot(out / "rollout.png")
+        written += ["rollout.csv", "rollout.json", "rollout.png"]
+    if report.learning is not None:
+        (out / "learning.json").write_text(json.dumps(report.learning.sampler.state_dict()) + "\n")
+        written.append("learning.json")
+    report.files = [*sorted(written), "summary.md", "summary.json"]
+    (out / "summary.json").write_text(json.dumps(report.summary(), indent=2) + "\n")
+    (out / "summary.md").write_text(markdown(report))
