@@ -74,3 +74,28 @@ def test_unreachable_scheduler_is_a_clear_error():
     pytest.importorskip("distributed")
     with pytest.raises(CpqplanError, match="cannot reach the Dask scheduler"):
         DaskExecutor(CONTEXT, scheduler="tcp://127.0.0.1:9", timeout=1.0)
+
+
+@pytest.mark.slow
+def test_a_horizon_sweep_on_dask_gives_the_rows_of_local_processes(cluster):
+    from cpqplan.experiments.sweep import sweep
+    from cpqplan.shipped import shipped_model
+
+    def rows(**how):
+        out = sweep(shipped_model("two_tanks"), [1, 2, 3, 4, 6], progress=False, **how)
+        return [(r.horizon, r.status, r.length) for r in out]
+
+    local = rows(jobs=2)
+    assert local[0][1] != "SOLVED_OPTIMALLY" and any(status == "SOLVED_OPTIMALLY" for _, status, _ in local)
+    assert rows(executor="dask", scheduler=cluster.scheduler_address) == local
+
+
+def test_cli_refuses_dask_without_a_scheduler():
+    from typer.testing import CliRunner
+
+    from cpqplan_cli.app import app
+
+    result = CliRunner().invoke(app, ["sweep", "bathtub", "--horizons", "1:3", "--executor", "dask"])
+    assert result.exit_code == 2 and "--scheduler" in result.output
+    result = CliRunner().invoke(app, ["experiment", "heights", "--executor", "cluster"])
+    assert result.exit_code == 2 and "choose one of" in result.output and "cluster" in result.output

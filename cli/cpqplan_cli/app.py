@@ -58,6 +58,25 @@ QuantOpt = Annotated[bool | None, typer.Option("--quantitative/--qualitative", h
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of tables.")]
 
 
+def _executor_kind(value: str) -> str:
+    from cpqplan.jobs import KINDS
+
+    if value not in KINDS:
+        raise typer.BadParameter(f"{value!r}: choose one of {', '.join(KINDS)}")
+    return value
+
+
+ExecutorOpt = Annotated[str, typer.Option("--executor", callback=_executor_kind, help="Where the jobs run: serial, "
+                                          "processes (local, --jobs of them) or dask (--scheduler).")]
+SchedulerOpt = Annotated[str | None, typer.Option("--scheduler", help="Dask scheduler address, tcp://HOST:PORT "
+                                                  "(with --executor dask).")]
+
+
+def _check_scheduler(executor: str, scheduler: str | None) -> None:
+    if executor == "dask" and not scheduler:
+        raise typer.BadParameter("--executor dask needs --scheduler tcp://HOST:PORT", param_hint="--scheduler")
+
+
 @app.callback()
 def _main(debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks for errors.")] = False) -> None:
     STATE["debug"] = debug
@@ -336,11 +355,15 @@ def sweep_cmd(
     timeout: Annotated[float | None, typer.Option(min=0, help="Seconds per solve.")] = None,
     csv_out: Annotated[Path | None, typer.Option("--csv", help="Write the rows as CSV.")] = None,
     plot_out: Annotated[Path | None, typer.Option("--plot", help="Plot solve time and status against horizon.")] = None,
+    executor: ExecutorOpt = "processes",
+    scheduler: SchedulerOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Solve at every horizon (and parameter combination), in parallel processes."""
+    """Solve at every horizon (and parameter combination), in parallel processes (or on Dask)."""
     from cpqplan.experiments.sweep import parse_horizons, plot, sweep, write_csv
     from cpqplan.shipped import resolve_model
+
+    _check_scheduler(executor, scheduler)
 
     try:
         values = parse_horizons(horizons)
@@ -357,7 +380,7 @@ def sweep_cmd(
         _load(model, scenario, None, {k: v[0] for k, v in sets.items()}, semantics, quantitative)  # fail early
         rows = sweep(path, values, sets=sets, scenario=scenario, engine=engine.value, jobs=jobs, workers=workers,
                      timeout=timeout, semantics=semantics.value if semantics else None, quantitative=quantitative,
-                     progress=not as_json)
+                     progress=not as_json, executor=executor, scheduler=scheduler)
         if csv_out is not None:
             write_csv(rows, csv_out)
         if plot_out is not None:

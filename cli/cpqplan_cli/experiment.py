@@ -10,6 +10,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from .app import ExecutorOpt, SchedulerOpt
+
 experiment_app = typer.Typer(no_args_is_help=True, help="Reproduce the seed paper's experiments.")
 console = Console()
 
@@ -142,13 +144,18 @@ def heights_cmd(
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
     workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: deterministic).")] = 1,
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried (the 'no plan' bound).")] = 40,
+    jobs: Annotated[int, typer.Option(min=1, help="Heights planned at once (local processes).")] = 1,
+    executor: ExecutorOpt = "processes",
+    scheduler: SchedulerOpt = None,
 ) -> None:
     """The answer against the step height: it must change only at the derived thresholds."""
     from rich.progress import Progress
 
     from cpqplan.experiments.heights import Geometry, changes, csv_text, grid, plot, sweep
 
-    from .app import _fail
+    from .app import _check_scheduler, _fail
+
+    _check_scheduler(executor, scheduler)
 
     if stop < start:
         raise typer.BadParameter(f"--to {stop:g} is below --from {start:g}", param_hint="--to")
@@ -158,7 +165,8 @@ def heights_cmd(
         with Progress(console=console, transient=True) as progress:
             task = progress.add_task("heights", total=len(heights))
             rows = sweep(heights, geometry, model=model, workers=workers, max_horizon=max_horizon,
-                         on_row=lambda r: progress.update(task, advance=1, description=f"{r.height:g} cm"))
+                         on_row=lambda r: progress.update(task, advance=1, description=f"{r.height:g} cm"),
+                         executor=executor, jobs=jobs, scheduler=scheduler)
     except Exception as exc:
         _fail(exc)
     if out is not None:

@@ -9,17 +9,10 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from .app import ExecutorOpt, SchedulerOpt
 from .experiment import experiment_app
 
 console = Console()
-
-
-def executor_option(value: str) -> str:
-    from cpqplan.jobs import KINDS
-
-    if value not in KINDS:
-        raise typer.BadParameter(f"{value!r}: choose one of {', '.join(KINDS)}")
-    return value
 
 
 @experiment_app.command("learning")
@@ -31,11 +24,9 @@ def learning_cmd(
     budget: Annotated[int, typer.Option(min=1, help="Trials per run, both arms.")] = 200,
     chains: Annotated[int, typer.Option(min=1, help="Metropolis-Hastings chains per run.")] = 4,
     max_time: Annotated[float, typer.Option(min=1, help="Simulated seconds per trial.")] = 60.0,
-    executor: Annotated[str, typer.Option(callback=executor_option,
-                                          help="Where the runs go: serial, processes or dask.")] = "processes",
-    workers: Annotated[int, typer.Option(min=1, help="Local worker processes.")] = 2,
-    scheduler: Annotated[str | None, typer.Option(help="Dask scheduler address, tcp://HOST:PORT "
-                                                        "(--executor dask).")] = None,
+    executor: ExecutorOpt = "processes",
+    jobs: Annotated[int, typer.Option(min=1, help="Learner runs at once (local processes).")] = 2,
+    scheduler: SchedulerOpt = None,
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder for runs.jsonl (resumed if present), "
                                       "learning.csv, learning.json and learning.png.")] = Path("learning"),
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
@@ -46,7 +37,7 @@ def learning_cmd(
     from cpqplan.climb import height_text
     from cpqplan.experiments import learning as L
 
-    from .app import _fail
+    from .app import _check_scheduler, _fail
 
     chosen = tuple(h.strip() for h in heights.split(",") if h.strip())
     for h in chosen:
@@ -54,8 +45,7 @@ def learning_cmd(
             height_text(h)
         except ValueError as exc:
             raise typer.BadParameter(str(exc), param_hint="--heights") from None
-    if executor == "dask" and not scheduler:
-        raise typer.BadParameter("--executor dask needs --scheduler tcp://HOST:PORT", param_hint="--scheduler")
+    _check_scheduler(executor, scheduler)
     config = L.Config(chosen, approach2, seeds, budget, chains, max_time)
     try:
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -71,14 +61,14 @@ def learning_cmd(
             def advance(r: L.Run) -> None:
                 got = f"success at trial {r.trials}" if r.success else f"no success in {r.count}"
                 progress.update(task, advance=1, description=f"{r.height} cm {r.arm} seed {r.seed}: {got}")
-            runs = L.run(config, reports, executor=executor, workers=workers, scheduler=scheduler, log=log,
+            runs = L.run(config, reports, executor=executor, workers=jobs, scheduler=scheduler, log=log,
                          on_run=advance)
     except Exception as exc:
         _fail(exc)
     summaries = L.summarise(runs)
     plans = {h: {"approach": r.approach, "transitions": r.plan.length, "actions": len(r.plan.actions()),
                  "plan_seconds": round(r.plan_seconds, 2)} for h, r in reports.items()}
-    L.write(out, config, runs, summaries, {"plans": plans, "executor": executor, "workers": workers})
+    L.write(out, config, runs, summaries, {"plans": plans, "executor": executor, "jobs": jobs})
     verdicts = L.verdicts(summaries, budget)
     view = Table(title=f"Learning on perturbed robots: {seeds} seeds, budget {budget} trials, {chains} chains",
                  header_style="bold")

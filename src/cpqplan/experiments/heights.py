@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..domains.negotiator import Thresholds, classify
+from ..jobs import make_executor
 from ..model.problem import load_problem
 from ..shipped import shipped_model
 from ..solve import solve
@@ -82,15 +83,26 @@ def plan_height(height: float, geometry: Geometry, *, model: str | Path | None =
                      validate_plan(problem, result.plan).valid if result.plan else None, seconds)
 
 
+def _job(context: dict[str, Any], height: float) -> HeightRow:
+    """One height (a `cpqplan.jobs` job)."""
+    return plan_height(height, context["geometry"], model=context["model"], workers=context["workers"],
+                       max_horizon=context["max_horizon"])
+
+
 def sweep(heights: Iterable[float], geometry: Geometry = Geometry(), *, model: str | Path | None = None,
-          workers: int = 1, max_horizon: int = 40, on_row: Callable[[HeightRow], None] | None = None
-          ) -> list[HeightRow]:
-    rows = []
-    for height in heights:
-        rows.append(plan_height(height, geometry, model=model, workers=workers, max_horizon=max_horizon))
-        if on_row is not None:
-            on_row(rows[-1])
-    return rows
+          workers: int = 1, max_horizon: int = 40, on_row: Callable[[HeightRow], None] | None = None,
+          executor: str = "serial", jobs: int = 1, scheduler: str | None = None) -> list[HeightRow]:
+    """Plan every height (``workers`` CP-SAT workers each) through a `cpqplan.jobs` executor (``jobs``
+    local processes, or Dask at ``scheduler``); rows in height order."""
+    heights = list(heights)
+    context = {"geometry": geometry, "model": model, "workers": workers, "max_horizon": max_horizon}
+    rows: list[HeightRow | None] = [None] * len(heights)
+    with make_executor(executor, workers=jobs, scheduler=scheduler, context=context) as ex:
+        for i, row in ex.as_completed(_job, heights):
+            rows[i] = row
+            if on_row is not None:
+                on_row(row)
+    return [r for r in rows if r is not None]
 
 
 def changes(rows: Sequence[HeightRow]) -> list[tuple[float, float]]:

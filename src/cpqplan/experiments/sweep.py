@@ -1,7 +1,8 @@
 """Sweep a model over horizons and parameter values, one row per configuration and horizon.
 
-Jobs run in separate processes (one solve each, CP-SAT with an explicit worker count) and report
-through a progress bar; the rows come back in a fixed order whatever order the jobs finish in.
+One solve per job (CP-SAT with an explicit worker count) through a `cpqplan.jobs` executor (local processes
+by default, or Dask), reported through a progress bar; the rows come back in a fixed order whatever order
+the jobs finish in.
 """
 
 from __future__ import annotations
@@ -11,12 +12,13 @@ import itertools
 import os
 import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from ..jobs import make_executor
 
 
 @dataclass
@@ -63,11 +65,13 @@ def parse_horizons(text: str) -> list[int]:
     return values
 
 
-def _job(model: str, scenario: str | None, config: dict[str, str], horizon: int, engine: str,
-         workers: int, timeout: float | None, semantics: str | None, quantitative: bool | None) -> SweepRow:
+def _job(_context: Any, task: tuple) -> SweepRow:
+    """One solve (a `cpqplan.jobs` job): (model, scenario, config, horizon, engine, workers, timeout,
+    semantics, quantitative)."""
     from ..model.problem import load_problem
     from ..solve import solve
 
+    model, scenario, config, horizon, engine, workers, timeout, semantics, quantitative = task
     start = time.perf_counter()
     try:
         problem = load_problem(model, scenario, overrides=config, semantics=semantics, quantitative=quantitative)
@@ -83,8 +87,9 @@ def _job(model: str, scenario: str | None, config: dict[str, str], horizon: int,
 def sweep(model: str | Path, horizons: Sequence[int], *, sets: Mapping[str, Sequence[str]] | None = None,
           scenario: str | None = None, engine: str = "cpsat", jobs: int | None = None, workers: int = 1,
           timeout: float | None = None, semantics: str | None = None, quantitative: bool | None = None,
-          progress: bool = True) -> list[SweepRow]:
-    """Solve every (parameter configuration, horizon) pair; rows ordered by configuration, then horizon."""
+          progress: bool = True, executor: str = "processes", scheduler: str | None = None) -> list[SweepRow]:
+    """Solve every (parameter configuration, horizon) pair through a `cpqplan.jobs` executor (``jobs`` local
+    processes, default all cores, or Dask at ``scheduler``); rows ordered by configuration, then horizon."""
     sets = sets or {}
     names = list(sets)
     configs = [dict(zip(names, values, strict=True)) for values in itertools.product(*(sets[n] for n in names))]
@@ -93,18 +98,12 @@ def sweep(model: str | Path, horizons: Sequence[int], *, sets: Mapping[str, Sequ
     rows: list[SweepRow | None] = [None] * len(tasks)
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
     columns = (TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
-    with Progress(*columns, disable=not progress, transient=True) as bar:
+    with Progress(*columns, disable=not progress, transient=True) as bar, \
+            make_executor(executor, workers=jobs, scheduler=scheduler) as ex:
         done = bar.add_task("sweep", total=len(tasks))
-        if jobs == 1:
-            for i, task in enumerate(tasks):
-                rows[i] = _job(*task)
-                bar.advance(done)
-        else:
-            with ProcessPoolExecutor(max_workers=jobs) as pool:
-                futures = {pool.submit(_job, *task): i for i, task in enumerate(tasks)}
-                for future in as_completed(futures):
-                    rows[futures[future]] = future.result()
-                    bar.advance(done)
+        for i, row in ex.as_completed(_job, tasks):
+            rows[i] = row
+            bar.advance(done)
     return [r for r in rows if r is not None]
 
 

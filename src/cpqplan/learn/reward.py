@@ -4,7 +4,8 @@
              − PITCH·pitch_penalty − IMPACT·impact_penalty
 
 - ``progress`` in [0, 1]: the largest pos_x reached, as a fraction of the way from x0 to x_goal (pos_x
-  beyond x_goal counts as x_goal: overshooting earns nothing);
+  beyond x_goal counts as x_goal), less how far the rollout *ends* beyond x_goal, as a fraction of the same
+  span: driving through the goal and off the end of the world is not progress;
 - ``actions`` in [0, 1]: (last action reached − 1) / (actions − 1), the plan's own measure of progress;
 - ``speed_bonus`` in [0, 1], only on success: 1 − time to goal / ``max_time``;
 - ``pitch_penalty`` in [0, 1]: the peak |pitch| above ``PITCH_FREE`` (45 deg: the 20 cm climb peaks at 39),
@@ -58,7 +59,9 @@ def reward_parts(rollout: Any, *, n_actions: int, x0: float, x_goal: float, max_
     pos = rollout.series.get("pos_x")
     reached = float(pos.max()) if pos is not None and len(pos) else x0
     span = x_goal - x0
-    progress = 0.0 if span == 0 else min(max((reached - x0) / span, 0.0), 1.0)
+    overshoot = max(float(pos[-1]) - x_goal, 0.0) if pos is not None and len(pos) else 0.0
+    progress = 0.0 if span == 0 else min(max((reached - x0) / span, 0.0), 1.0) - min(overshoot / span, 1.0)
+    progress = max(progress, 0.0)
     if timed:
         actions = progress
     else:
