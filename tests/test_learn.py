@@ -139,9 +139,11 @@ class FakeRollout:
 def test_reward_is_monotone_in_progress_and_a_success_beats_any_failure():
     kw = {"n_actions": 11, "x0": 0.0, "x_goal": 200.0, "max_time": 60.0}
     worst_success = reward(FakeRollout(True, 200, 11, peak_pitch=75, peak_impact=2.0, time_to_goal=60), **kw)
-    best_failure = reward(FakeRollout(False, 250, 11, peak_pitch=0), **kw)
+    best_failure = reward(FakeRollout(False, 200, 11, peak_pitch=0), **kw)
     assert worst_success > best_failure
     assert best_failure == pytest.approx(PROGRESS + 30)
+    # ending 50 cm beyond the goal: a quarter of the 2 m span off the progress
+    assert reward(FakeRollout(False, 250, 11, peak_pitch=0), **kw) == pytest.approx(PROGRESS * 0.75 + 30)
     rs = [reward(FakeRollout(False, x, a), **kw) for x, a in ((10, 1), (50, 2), (100, 4), (150, 8), (199, 10))]
     assert rs == sorted(rs) and len(set(rs)) == len(rs)
     assert reward(FakeRollout(False, 100, 4, peak_pitch=60), **kw) == pytest.approx(rs[2] - PITCH / 2)
