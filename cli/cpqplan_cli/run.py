@@ -25,7 +25,8 @@ def run_cmd(
                                                      "of mass, flipper torque; docs/learning.md).")] = None,
     learn_budget: Annotated[int, typer.Option(min=0, help="Learner's trial budget if the refined policy fails "
                                                           "(0: no learning).")] = 200,
-    video: Annotated[str | None, typer.Option(help="Also write a video of the final rollout: gif or mp4.")] = None,
+    video: Annotated[str | None, typer.Option(help="Also record the final rollout: gif, mp4 (a video) or png (a still "
+                                                       "of six frames).")] = None,
     workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: the same plan every run).")] = 1,
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried.")] = 40,
     max_time: Annotated[float, typer.Option(min=1, help="Simulated seconds per rollout.")] = 120.0,
@@ -37,8 +38,8 @@ def run_cmd(
 
     from cpqplan.pipeline import markdown, run
 
-    if video is not None and video not in ("gif", "mp4"):
-        raise typer.BadParameter(f"{video!r}: use gif or mp4", param_hint="--video")
+    if video is not None and video not in ("gif", "mp4", "png"):
+        raise typer.BadParameter(f"{video!r}: use gif, mp4 or png", param_hint="--video")
     if video == "mp4":
         from cpqplan.robot.render import mp4_available
 

@@ -14,7 +14,7 @@ best policy found is executed again. With ``out`` it writes a report folder:
 | ``policy.json`` | the executed policy: per action set-points, end condition, time-out |
 | ``rollout.csv``, ``rollout.json``, ``rollout.png`` | the final rollout's series, record and plot |
 | ``learning.json`` | the learner's trials (when it ran) |
-| ``climb.gif`` / ``climb.mp4`` | a video of the final rollout (``video``) |
+| ``climb.gif`` / ``.mp4`` / ``.png`` | a video of the final rollout, or a still of six frames (``video``) |
 | ``summary.md``, ``summary.json`` | what happened at each stage, with timings |
 """
 
@@ -107,7 +107,7 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
 
     ``perturbation`` (a `cpqplan.learn.Perturbation`, or a seed for ``sample_perturbation``) executes on a
     perturbed robot (the simulated robot is not the planner's model: what the learner is for);
-    ``learn_budget`` 0 turns learning off; ``video`` is ``"gif"`` or ``"mp4"`` (written to ``out``)."""
+    ``learn_budget`` 0 turns learning off; ``video`` is ``"gif"``, ``"mp4"`` or ``"png"`` (written to ``out``)."""
     tell = progress or (lambda stage, done, total: None)
     path, source = resolve_model(str(model))
     problem = load_problem(path, scenario, overrides=dict(overrides or {}), quantitative=quantitative, source=source)
@@ -236,7 +236,7 @@ def write_report(report: RunReport, out: Path) -> None:
     from .plan_plot import plot_plan
 
     out.mkdir(parents=True, exist_ok=True)
-    written = [f for f in ("climb.gif", "climb.mp4") if (out / f).exists()]
+    written = [f for f in ("climb.gif", "climb.mp4", "climb.png") if (out / f).exists()]
     if report.plan is not None:
         (out / "plan.json").write_text(json.dumps(report.plan.to_dict(report.status), indent=2) + "\n")
         plot_plan(report.plan, out / "plan.png")

@@ -126,8 +126,8 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
             record: str | Path | None = None, policy: Policy | None = None, tick: float = TICK,
             abstraction: Abstraction | None = None, values: Sequence[Mapping[str, float]] | None = None) -> Rollout:
     """Run ``plan`` closed-loop from ``problem``'s initial state and return the `Rollout`. ``record`` writes a
-    GIF (or, with ffmpeg, an MP4) of it (slow: ~0.1 s per frame at 10 fps); ``values`` (a refinement's
-    per-state numbers) set the policy's set-points."""
+    GIF of it (``.mp4``: an MP4, with ffmpeg; ``.png``: a still of six frames; slow: ~0.1 s per frame at
+    10 fps); ``values`` (a refinement's per-state numbers) set the policy's set-points."""
     params = params or RobotParams.from_model(problem.model)
     world = build_world(params, initial_pose(problem, params))
     model, data = world.model, world.data()
@@ -254,11 +254,11 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         step += 1
     wall = time.perf_counter() - wall0
     if renderer is not None:
-        from ..robot.render import write_gif, write_mp4
+        from ..robot.render import write_gif, write_mp4, write_sheet
 
         renderer.close()
         if frames:
-            write = write_mp4 if Path(record).suffix.lower() == ".mp4" else write_gif
+            write = {".mp4": write_mp4, ".png": write_sheet}.get(Path(record).suffix.lower(), write_gif)
             write(record, frames, fps=1 / (tick * frame_every))
     ref = {k: getattr(params, k) * 100 for k in ("x_step", "h_step", "x_goal")}
     return Rollout(

@@ -14,7 +14,8 @@ height or an approach name), and the per-tick choice of which one runs.
 
 The flipper servo runs under every skill: it moves its command towards the target at a rate limit (90 deg/s)
 and keeps the command within ``torque_cap / kp`` of the measured angle, so the position servo never pushes with
-more than ``torque_cap`` (50 N m of the actuator's 80): lowering the flippers onto the top presses gently.
+more than ``torque_cap`` (the executor sets it to 5/8 of the actuator's limit: 50 of 80 N m on the nominal robot, so
+a weaker motor gives a weaker servo): lowering the flippers onto the top presses gently.
 """
 
 from __future__ import annotations

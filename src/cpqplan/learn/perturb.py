@@ -6,9 +6,10 @@
 | COM | ±2 cm along the base | the battery moved by δ·total_mass / battery_mass (4 of 25 kg: 12.5 cm per 2 cm) |
 | flipper torque limit | ±20 % | ``flipper_torque`` (the actuator's force range) scaled by 1 + δ |
 
-The executor's flipper servo caps its own command at 50 N·m (``skills.FlipperServo.torque_cap``), below the
-actuator's 80 N·m, so a torque limit of 64 N·m (−20 %) does not bind it; the limit matters for a policy that
-bypasses that cap.
+The executor's flipper servo pushes with at most 5/8 of the actuator's limit (``executor.SERVO_SHARE``: 50 of
+80 N·m), so the torque perturbation scales the servo too (40..60 N·m): with friction −20 %, the centre of mass
+2 cm back and the torque −20 %, the refined 20 cm policy times out (tests/test_pipeline.py) and the learner
+finds one that climbs.
 """
 
 from __future__ import annotations

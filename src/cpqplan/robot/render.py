@@ -1,4 +1,5 @@
-"""Headless rendering of the simulated robot from the world's tracking camera, written as GIF (or MP4 with ffmpeg).
+"""Headless rendering of the simulated robot from the world's tracking camera, written as GIF, MP4 (with ffmpeg) or
+a still sheet of evenly spaced frames (PNG).
 
 Nothing here runs unless rendering is asked for: the GL backend is chosen and MUJOCO_GL / PYOPENGL_PLATFORM are
 set only when a `FrameRenderer` is created, and `mujoco.Renderer` is not used because it fixes its backend when
@@ -116,6 +117,25 @@ def write_gif(path: str | Path, frames: Sequence[np.ndarray], fps: float = 20.0)
     path = Path(path)
     images = [Image.fromarray(f) for f in frames]
     images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0, optimize=True)
+    return path
+
+
+def write_sheet(path: str | Path, frames: Sequence[np.ndarray], fps: float = 20.0, *, count: int = 6,
+                columns: int = 3) -> Path:
+    """A still: ``count`` frames evenly spaced from the first to the last, in a grid, each stamped with its
+    time (``fps`` gives it)."""
+    from PIL import Image, ImageDraw
+
+    path = Path(path)
+    picks = np.linspace(0, len(frames) - 1, min(count, len(frames))).round().astype(int)
+    h, w = frames[0].shape[:2]
+    rows = -(-len(picks) // columns)
+    sheet = Image.new("RGB", (w * min(columns, len(picks)), h * rows), "white")
+    for k, i in enumerate(picks):
+        tile = Image.fromarray(frames[i])
+        ImageDraw.Draw(tile).text((8, 6), f"t = {i / fps:.1f} s", fill=(255, 255, 255))
+        sheet.paste(tile, ((k % columns) * w, (k // columns) * h))
+    sheet.save(path)
     return path
 
 
