@@ -264,4 +264,16 @@ scenarios:
     initial: {pos_x: x0/std, pos_y: y0/std, pos_by: by0/std, theta_b: zero/std, theta_f: zero/std, hd: rev/std, v: zero/std}
     goal: *goal
     options: {quantitative: false}
+  forward_approach1:
+    doc: the forward start, never turning (so never backing onto the step) - an Approach 1 plan or none
+    initial: *start
+    goal: *goal
+    path: {always: ["hd = fwd"]}
+    options: {quantitative: true}
+  forward_approach2:
+    doc: the forward start, the base end over the top before the axle reaches the edge - an Approach 2 plan or none
+    initial: *start
+    goal: *goal
+    path: {sometime: ["pos_bx > bxs and pos_x < xs"]}
+    options: {quantitative: true}
 default_scenario: forward

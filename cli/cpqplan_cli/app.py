@@ -441,7 +441,7 @@ def generate_cmd(
 
 
 def _register_subcommands() -> None:
-    from . import learning  # noqa: F401  (registers `experiment learning`)
+    from . import robot_experiments  # noqa: F401  (registers `experiment learning` and `envelope`)
     from .climb import climb_cmd
     from .experiment import experiment_app
     from .run import run_cmd

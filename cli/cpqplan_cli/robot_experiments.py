@@ -1,4 +1,4 @@
-"""``cpqplan experiment learning``: trials to the first success with the plan against without it."""
+"""``cpqplan experiment learning`` and ``envelope``: experiments on the simulated robot."""
 
 from __future__ import annotations
 
@@ -87,3 +87,69 @@ def learning_cmd(
     console.print(f"wrote {out / 'learning.csv'}, {out / 'learning.json'}, {out / 'learning.png'}")
     if any(v["met"] is False for v in verdicts.values()):
         raise typer.Exit(1)
+
+
+@experiment_app.command("envelope")
+def envelope_cmd(
+    start: Annotated[float, typer.Option("--from", min=1, help="Lowest step height, cm.")] = 5.0,
+    stop: Annotated[float, typer.Option("--to", min=1, help="Highest step height, cm.")] = 100.0,
+    step: Annotated[float, typer.Option(min=0.5, help="Coarse grid spacing, cm.")] = 5.0,
+    fine: Annotated[float, typer.Option(min=0.1, help="Spacing between grid heights where the outcome changes "
+                                                      "(0 turns the refinement off).")] = 1.0,
+    robots: Annotated[str, typer.Option(help="Robots, comma-separated: default, 'flipper 45 cm', 'COM +5 cm', "
+                                             "'COM -5 cm'.")] = "default,flipper 45 cm,COM +5 cm,COM -5 cm",
+    budget: Annotated[int, typer.Option(min=1, help="Trials per cell (the refined policy is trial 1; the "
+                                                    "learner gets the rest).")] = 30,
+    executor: ExecutorOpt = "processes",
+    jobs: Annotated[int, typer.Option(min=1, help="Cells at once (local processes).")] = 2,
+    scheduler: SchedulerOpt = None,
+    out: Annotated[Path, typer.Option("--out", "-o", help="Folder for envelope.csv, envelope.json and "
+                                      "envelope.png.")] = Path("envelope"),
+    model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
+) -> None:
+    """Where the simulated robot climbs, per approach and robot (docs/experiments/envelope.md)."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from cpqplan.experiments import envelope as E
+
+    from .app import _check_scheduler, _fail
+
+    _check_scheduler(executor, scheduler)
+    if stop < start:
+        raise typer.BadParameter(f"--to {stop:g} is below --from {start:g}", param_hint="--to")
+    known = {r.name: r for r in E.ROBOTS}
+    chosen = [name.strip() for name in robots.split(",") if name.strip()]
+    unknown = [n for n in chosen if n not in known]
+    if unknown or not chosen:
+        raise typer.BadParameter(f"unknown robot(s) {', '.join(unknown) or '(none)'}; choose from "
+                                 f"{', '.join(known)}", param_hint="--robots")
+    heights = E.coarse_grid(start, stop, step)
+    try:
+        with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=console,
+                      transient=True) as progress:
+            task = progress.add_task("envelope", total=None)
+            cells = E.run(heights, robots=[known[n] for n in chosen], budget=budget, refine_boundaries=fine > 0,
+                          fine=fine or 1.0, model=model, executor=executor, workers=jobs, scheduler=scheduler,
+                          on_cell=lambda c: progress.update(task, advance=1, description=(
+                              f"{c.robot}, Approach {c.approach}, {c.height:g} cm: "
+                              f"{'climbed' if c.climbed else c.reason or c.plan}")))
+    except Exception as exc:
+        _fail(exc)
+    E.write(out, cells, {"budget": budget, "grid": heights, "fine": fine, "robots": chosen})
+    view = Table(title=f"Simulated envelope (budget {budget} trials per cell)", header_style="bold")
+    for col in ("robot", "approach", "climbed (cm)", "statics limit (cm)", "kinematic limit (cm)", "boundaries"):
+        view.add_column(col)
+    bounds = E.boundaries(cells)
+    for robot in chosen:
+        for approach in E.APPROACHES:
+            group = [c for c in cells if c.robot == robot and c.approach == approach]
+            if not group:
+                continue
+            climbed = ", ".join(f"{c.height:g}" for c in group if c.climbed) or "-"
+            statics = max((c.height for c in group if c.statics), default=None)
+            kinematic = max((c.height for c in group if c.kinematic), default=None)
+            view.add_row(robot, str(approach), climbed, "-" if statics is None else f"<= {statics:g}",
+                         "-" if kinematic is None else f"<= {kinematic:g}",
+                         "; ".join(f"{a:g}-{b:g}" for a, b in bounds.get((robot, approach), [])) or "-")
+    console.print(view)
+    console.print(f"wrote {out / 'envelope.csv'}, {out / 'envelope.json'}, {out / 'envelope.png'}")

@@ -1,0 +1,245 @@
+"""Where the simulated robot really climbs: per approach and robot, the step heights a climb succeeds at,
+directly from the refined policy or within the learner's trial budget (docs/experiments/envelope.md).
+
+A plan of a given approach comes from the planner with the model's path-constrained scenarios
+(``forward_approach1``: never turning, so the front goes first; ``forward_approach2``: the base end over the
+top before the axle reaches the edge); nothing is written by hand. Robots are variants of the default one:
+another flipper length (a model override, so the planner sees it too) or the centre of mass moved along the
+base (the kinematic model cannot see it, so those robots share the default geometry's plans).
+
+One job plans one (geometry, approach, height) and executes the plan on every robot of that geometry; jobs
+go through `cpqplan.jobs`. The executor's skills and the budget are frozen before a run: the output records
+the source commit and the budget.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from ..domains.negotiator import classify
+from ..domains.statics import StaticsThresholds, com_shifted
+from ..jobs import make_executor
+from ..robot import RobotParams
+from .learning import commit
+
+APPROACHES = (1, 2)
+SCENARIO = {1: "forward_approach1", 2: "forward_approach2"}
+BUDGET = 30  # learner trials per cell after the refined policy fails (frozen for a run: recorded in the output)
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot variant: a flipper length (cm; None: the model's) and a COM shift along the base (m, + ahead)."""
+
+    name: str
+    f_length: float | None = None
+    com_shift: float = 0.0
+
+    @property
+    def geometry(self) -> str:
+        return "default" if self.f_length is None else f"F{self.f_length:g}"
+
+    def overrides(self, height: float) -> dict[str, str]:
+        out = {"h_step": f"{height:g} cm"}
+        if self.f_length is not None:
+            out["f_length"] = f"{self.f_length:g} cm"
+        return out
+
+    def params(self, model: Any) -> RobotParams:
+        base = RobotParams.from_model(model)
+        return com_shifted(base, self.com_shift) if self.com_shift else base
+
+
+ROBOTS = (Robot("default"), Robot("flipper 45 cm", f_length=45.0), Robot("COM +5 cm", com_shift=0.05),
+          Robot("COM -5 cm", com_shift=-0.05))
+
+
+@dataclass
+class Cell:
+    robot: str
+    approach: int
+    height: float
+    plan: str  # "plan" (of the asked approach), "no plan", or "other approach" (the path constraint let one through)
+    transitions: int | None
+    direct: bool | None  # the refined policy climbed at once (None: nothing executed)
+    learnt: bool | None  # the learner found a climbing policy within the budget (None: not needed / not run)
+    trials: int | None  # trials to the first success, the refined policy's being trial 1
+    reason: str  # the last failure reason ("" on success)
+    statics: bool  # the statics thresholds say this approach climbs this height for this robot
+    kinematic: bool  # the kinematic thresholds say so
+    plan_seconds: float
+    wall_seconds: float
+
+    @property
+    def climbed(self) -> bool:
+        return bool(self.direct or self.learnt)
+
+
+def _plan(robot: Robot, approach: int, height: float, model: str | Path | None, max_horizon: int) -> tuple:
+    from ..model.problem import load_problem
+    from ..refine import refine
+    from ..shipped import shipped_model
+    from ..solve import solve
+
+    path = Path(model) if model is not None else shipped_model("negotiator_step")
+    problem = load_problem(path, SCENARIO[approach], overrides=robot.overrides(height))
+    began = time.perf_counter()
+    result = solve(problem, engine="cpsat", workers=1, min_actions=True, max_horizon=max_horizon)
+    seconds = time.perf_counter() - began
+    refinement = None
+    if result.plan is not None:
+        try:
+            refinement = refine(result.plan, problem)
+        except RuntimeError:
+            refinement = None
+    return problem, result.plan, refinement, seconds
+
+
+def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
+    """Plan one (geometry, approach, height) and try it on each robot of that geometry."""
+    from ..execute import execute
+    from ..learn import learn
+
+    geometry, approach, height = key
+    robots = [r for r in context["robots"] if r.geometry == geometry]
+    problem, plan, refinement, seconds = _plan(robots[0], approach, height, context["model"],
+                                               context["max_horizon"])
+    values = refinement.values if refinement is not None and refinement.status == "optimal" else None
+    found = classify(plan).approach
+    kind = "no plan" if plan is None else ("plan" if found == approach else "other approach")
+    cells = []
+    for robot in robots:
+        params = robot.params(problem.model)
+        statics = StaticsThresholds.of(params, float(problem.model.parameters["drop"].to("cm").magnitude))
+        direct = learnt = trials = None
+        reason = "no plan" if plan is None else ""
+        t0 = time.perf_counter()
+        if kind == "plan":
+            rollout = execute(plan, problem, params=params, values=values, max_time=context["max_time"])
+            direct, reason = rollout.success, ("" if rollout.success else rollout.reason)
+            trials = 1 if rollout.success else None
+            if not rollout.success and context["budget"] > 1:
+                result = learn(plan, problem, refinement=refinement, values=values, robot=params,
+                               budget=context["budget"], chains=4, seed=0, max_time=context["max_time"])
+                learnt = result.success
+                trials = result.trials if result.success else None
+                reason = "" if result.success else max(result.records, key=lambda t: t.reward).reason
+        cells.append(Cell(robot.name, approach, height, kind, plan.length if plan else None, direct, learnt, trials,
+                          reason, statics.possible(approach, height), height <= _kinematic_limit(statics, approach),
+                          round(seconds, 2), round(seconds + time.perf_counter() - t0, 2)))
+    return cells
+
+
+def _kinematic_limit(t: StaticsThresholds, approach: int) -> float:
+    return t.kinematic.approach1_up_to if approach == 1 else t.kinematic.approach2_up_to
+
+
+def coarse_grid(start: float = 5.0, stop: float = 100.0, step: float = 5.0) -> list[float]:
+    return [round(start + i * step, 6) for i in range(int((stop - start) / step + 1e-9) + 1)]
+
+
+def boundaries(cells: Sequence[Cell]) -> dict[tuple[str, int], list[tuple[float, float]]]:
+    """Per (robot, approach): consecutive grid heights between which 'climbed' changes."""
+    out: dict[tuple[str, int], list[tuple[float, float]]] = {}
+    groups: dict[tuple[str, int], list[Cell]] = {}
+    for c in cells:
+        groups.setdefault((c.robot, c.approach), []).append(c)
+    for key, group in groups.items():
+        group = sorted(group, key=lambda c: c.height)
+        out[key] = [(a.height, b.height) for a, b in itertools.pairwise(group) if a.climbed != b.climbed]
+    return out
+
+
+def refinement_heights(cells: Sequence[Cell], robots: Sequence[Robot], fine: float = 1.0
+                       ) -> dict[tuple[str, int], list[float]]:
+    """Per (geometry, approach): the heights ``fine`` apart strictly between each boundary pair not yet run."""
+    geometry = {r.name: r.geometry for r in robots}
+    done = {(geometry[c.robot], c.approach, c.height) for c in cells}
+    out: dict[tuple[str, int], set[float]] = {}
+    for (robot, approach), pairs in boundaries(cells).items():
+        for lo, hi in pairs:
+            steps = round((hi - lo) / fine)
+            for k in range(1, steps):
+                h = round(lo + k * fine, 6)
+                if (geometry[robot], approach, h) not in done:
+                    out.setdefault((geometry[robot], approach), set()).add(h)
+    return {k: sorted(v) for k, v in out.items()}
+
+
+def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approaches: Sequence[int] = APPROACHES,
+        budget: int = BUDGET, refine_boundaries: bool = True, fine: float = 1.0, model: str | Path | None = None,
+        max_horizon: int = 40, max_time: float = 90.0, executor: str = "processes", workers: int = 2,
+        scheduler: str | None = None, on_cell: Callable[[Cell], None] | None = None) -> list[Cell]:
+    """The envelope over ``heights`` (then, with ``refine_boundaries``, ``fine`` cm steps between each pair of
+    grid heights where the outcome changes); cells sorted by robot, approach and height."""
+    context = {"robots": list(robots), "model": model, "max_horizon": max_horizon, "max_time": max_time,
+               "budget": budget}
+    geometries = list(dict.fromkeys(r.geometry for r in robots))
+    cells: list[Cell] = []
+    with make_executor(executor, workers=workers, scheduler=scheduler, context=context) as ex:
+        def sweep(keys: list[tuple[str, int, float]]) -> None:
+            for _, group in ex.as_completed(_job, keys):
+                cells.extend(group)
+                if on_cell is not None:
+                    for c in group:
+                        on_cell(c)
+
+        sweep([(g, a, h) for g in geometries for a in approaches for h in heights])
+        if refine_boundaries:
+            extra = refinement_heights(cells, robots, fine)
+            sweep([(g, a, h) for (g, a), hs in extra.items() for h in hs])
+    order = {r.name: i for i, r in enumerate(robots)}
+    return sorted(cells, key=lambda c: (order[c.robot], c.approach, c.height))
+
+
+def csv_text(cells: Sequence[Cell]) -> str:
+    header = [*Cell.__dataclass_fields__, "climbed"]
+    lines = [",".join(header)]
+    for c in cells:
+        row = {**asdict(c), "climbed": c.climbed}
+        lines.append(",".join("" if row[k] is None else str(row[k]) for k in header))
+    return "\n".join(lines) + "\n"
+
+
+def plot(cells: Sequence[Cell], path: Path) -> None:
+    """Height on the x axis, one band per (robot, approach): climbed (green), not climbed (red), no plan
+    (grey); the statics limit as a black tick."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    bands = list(dict.fromkeys((c.robot, c.approach) for c in cells))
+    fig, ax = plt.subplots(figsize=(9, 0.45 * len(bands) + 1.4))
+    for y, (robot, approach) in enumerate(bands):
+        group = sorted((c for c in cells if (c.robot, c.approach) == (robot, approach)), key=lambda c: c.height)
+        for c in group:
+            colour = "tab:green" if c.climbed else ("0.75" if c.plan != "plan" else "tab:red")
+            ax.scatter([c.height], [y], color=colour, s=30, marker="s" if c.direct else "o", zorder=3)
+        limit = max((c.height for c in group if c.statics), default=None)
+        if limit is not None:
+            ax.plot([limit, limit], [y - 0.35, y + 0.35], color="black", linewidth=1.2)
+    ax.set_yticks(range(len(bands)), [f"{r}: Approach {a}" for r, a in bands], fontsize=8)
+    ax.set_xlabel("step height (cm)")
+    ax.set_title("Simulated envelope: green climbed (square: at once, circle: learnt), red failed, grey no plan; "
+                 "black: statics limit", fontsize=9)
+    ax.grid(axis="x", color="0.9")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write(out: Path, cells: Sequence[Cell], config: dict[str, Any]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "envelope.csv").write_text(csv_text(cells))
+    (out / "envelope.json").write_text(json.dumps({
+        "format": "cpqplan.envelope", "commit": commit(), **config,
+        "boundaries": {f"{r}|{a}": pairs for (r, a), pairs in boundaries(cells).items()},
+        "cells": [{**asdict(c), "climbed": c.climbed} for c in cells]}, indent=1) + "\n")
+    plot(cells, out / "envelope.png")

@@ -1,0 +1,69 @@
+"""The statics thresholds and `cpqplan experiment envelope` at a small scale."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from cpqplan.domains.statics import TIP_PITCH, StaticsThresholds, _best, com_shifted
+from cpqplan.execute import executor
+from cpqplan.experiments import envelope as E
+from cpqplan.robot import RobotParams
+
+
+def test_statics_tighten_the_kinematic_thresholds_and_move_with_the_com():
+    base = RobotParams()
+    t = StaticsThresholds.of(base)
+    assert t.kinematic.approach1_up_to == 30 and t.kinematic.approach2_up_to == 60
+    assert 25 < t.approach1_com < 30 and 45 < t.approach2_com < 57
+    assert t.approach1_up_to == t.approach1_com and t.approach2_up_to == t.approach2_com
+    forward, back = (StaticsThresholds.of(com_shifted(base, s)) for s in (0.05, -0.05))
+    # the COM ahead helps the front-first climb and hurts the base-first one, and the other way round
+    assert back.approach1_com < t.approach1_com < forward.approach1_com
+    assert forward.approach2_com < t.approach2_com < back.approach2_com
+    assert forward.approach1_up_to == 30  # then the flipper's reach binds, as in the kinematic model
+    longer = StaticsThresholds.of(base.with_(f_length=0.45))
+    assert longer.approach2_com - t.approach2_com > 10  # each cm of flipper lifts the axle a cm
+    assert t.expected(10) == 1 and t.expected(40) == 2 and t.expected(58) is None
+    assert TIP_PITCH == executor.TIP_PITCH
+
+
+def test_without_an_offset_the_com_passes_a_corner_as_high_as_its_lever():
+    """e = 0 and no roller: the bound is a · sin(θ max) (the kinematic L/2 at 90 deg); e > 0 costs height."""
+    pitch = np.linspace(0.5, 89.5, 500)
+    flat = _best(np.zeros_like(pitch), np.full_like(pitch, 0.3), np.zeros_like(pitch), pitch)
+    assert flat.pitch == 89.5 and abs(flat.height - 0.3) < 1e-4
+    raised = _best(np.zeros_like(pitch), np.full_like(pitch, 0.3), np.full_like(pitch, 0.03), pitch)
+    assert raised.height < flat.height and raised.pitch < 80
+
+
+def test_boundaries_and_the_heights_between_them():
+    def cell(robot, h, climbed):
+        return E.Cell(robot, 1, h, "plan", 10, climbed, None, 1 if climbed else None, "", True, True, 1.0, 1.0)
+
+    cells = [cell("default", 10, True), cell("default", 15, True), cell("default", 20, False),
+             cell("COM -5 cm", 10, True), cell("COM -5 cm", 15, False), cell("COM -5 cm", 20, False)]
+    assert E.boundaries(cells) == {("default", 1): [(15, 20)], ("COM -5 cm", 1): [(10, 15)]}
+    assert E.refinement_heights(cells, E.ROBOTS, 1.0) == {("default", 1): [11, 12, 13, 14, 16, 17, 18, 19]}
+
+
+@pytest.mark.slow
+def test_envelope_cells_at_20_cm(tmp_path):
+    robots = [E.ROBOTS[0], E.ROBOTS[3]]  # default and COM -5 cm share the default geometry's plans
+    cells = E.run([20.0], robots=robots, budget=2, refine_boundaries=False, executor="serial")
+    by = {(c.robot, c.approach): c for c in cells}
+    assert len(cells) == 4
+    a1 = by["default", 1]
+    assert a1.plan == "plan" and a1.direct and a1.climbed and a1.trials == 1 and a1.statics and a1.kinematic
+    a2 = by["default", 2]
+    assert a2.plan == "plan" and a2.transitions > a1.transitions and a2.statics
+    assert by["COM -5 cm", 1].transitions == a1.transitions  # the same plan, another robot
+    for c in cells:
+        print(c)
+    E.write(tmp_path, cells, {"budget": 2})
+    data = json.loads((tmp_path / "envelope.json").read_text())
+    assert data["format"] == "cpqplan.envelope" and len(data["cells"]) == 4 and data["budget"] == 2
+    assert (tmp_path / "envelope.png").stat().st_size > 5_000
+    assert len((tmp_path / "envelope.csv").read_text().splitlines()) == 5
