@@ -98,6 +98,7 @@ def envelope_cmd(
                                                       "(0 turns the refinement off).")] = 1.0,
     robots: Annotated[str, typer.Option(help="Robots, comma-separated: default, 'flipper 45 cm', 'COM +5 cm', "
                                              "'COM -5 cm'.")] = "default,flipper 45 cm,COM +5 cm,COM -5 cm",
+    approaches: Annotated[str, typer.Option(help="Approaches to plan, comma-separated: 1, 2 or both.")] = "1,2",
     budget: Annotated[int, typer.Option(min=1, help="Trials per cell (the refined policy is trial 1; the "
                                                     "learner gets the rest).")] = 30,
     executor: ExecutorOpt = "processes",
@@ -123,19 +124,24 @@ def envelope_cmd(
     if unknown or not chosen:
         raise typer.BadParameter(f"unknown robot(s) {', '.join(unknown) or '(none)'}; choose from "
                                  f"{', '.join(known)}", param_hint="--robots")
+    picked = sorted({a.strip() for a in approaches.split(",") if a.strip()})
+    if not picked or any(a not in ("1", "2") for a in picked):
+        raise typer.BadParameter(f"{approaches!r}: use 1, 2 or 1,2", param_hint="--approaches")
     heights = E.coarse_grid(start, stop, step)
     try:
         with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=console,
                       transient=True) as progress:
             task = progress.add_task("envelope", total=None)
-            cells = E.run(heights, robots=[known[n] for n in chosen], budget=budget, refine_boundaries=fine > 0,
+            cells = E.run(heights, robots=[known[n] for n in chosen], approaches=[int(a) for a in picked],
+                          budget=budget, refine_boundaries=fine > 0,
                           fine=fine or 1.0, model=model, executor=executor, workers=jobs, scheduler=scheduler,
                           on_cell=lambda c: progress.update(task, advance=1, description=(
                               f"{c.robot}, Approach {c.approach}, {c.height:g} cm: "
                               f"{'climbed' if c.climbed else c.reason or c.plan}")))
     except Exception as exc:
         _fail(exc)
-    E.write(out, cells, {"budget": budget, "grid": heights, "fine": fine, "robots": chosen})
+    E.write(out, cells, {"budget": budget, "grid": heights, "fine": fine, "robots": chosen,
+                         "approaches": [int(a) for a in picked]})
     view = Table(title=f"Simulated envelope (budget {budget} trials per cell)", header_style="bold")
     for col in ("robot", "approach", "climbed (cm)", "statics limit (cm)", "kinematic limit (cm)", "boundaries"):
         view.add_column(col)
