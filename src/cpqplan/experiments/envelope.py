@@ -103,7 +103,6 @@ def _plan(robot: Robot, approach: int, height: float, model: str | Path | None, 
 
 def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
     """Plan one (geometry, approach, height) and try it on each robot of that geometry."""
-    from ..execute import execute
     from ..learn import learn
 
     geometry, approach, height = key
@@ -120,16 +119,13 @@ def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
         direct = learnt = trials = None
         reason = "no plan" if plan is None else ""
         t0 = time.perf_counter()
-        if kind == "plan":
-            rollout = execute(plan, problem, params=params, values=values, max_time=context["max_time"])
-            direct, reason = rollout.success, ("" if rollout.success else rollout.reason)
-            trials = 1 if rollout.success else None
-            if not rollout.success and context["budget"] > 1:
-                result = learn(plan, problem, refinement=refinement, values=values, robot=params,
-                               budget=context["budget"], chains=4, seed=0, max_time=context["max_time"])
-                learnt = result.success
-                trials = result.trials if result.success else None
-                reason = "" if result.success else max(result.records, key=lambda t: t.reward).reason
+        if kind == "plan":  # the learner's trial 1 is the refined policy itself (start="policy")
+            result = learn(plan, problem, refinement=refinement, values=values, robot=params,
+                           budget=context["budget"], chains=4, seed=0, max_time=context["max_time"])
+            direct = result.trials == 1
+            learnt = result.success if not direct else None
+            trials = result.trials
+            reason = "" if result.success else max(result.records, key=lambda t: t.reward).reason
         cells.append(Cell(robot.name, approach, height, kind, plan.length if plan else None, direct, learnt, trials,
                           reason, statics.possible(approach, height), height <= _kinematic_limit(statics, approach),
                           round(seconds, 2), round(seconds + time.perf_counter() - t0, 2)))
