@@ -47,6 +47,7 @@ def learning_cmd(
             raise typer.BadParameter(str(exc), param_hint="--heights") from None
     _check_scheduler(executor, scheduler)
     config = L.Config(chosen, approach2, seeds, budget, chains, max_time)
+    source = L.commit()  # before anything runs: the code the results come from
     try:
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                       console=console, transient=True) as progress:
@@ -68,7 +69,7 @@ def learning_cmd(
     summaries = L.summarise(runs)
     plans = {h: {"approach": r.approach, "transitions": r.plan.length, "actions": len(r.plan.actions()),
                  "plan_seconds": round(r.plan_seconds, 2)} for h, r in reports.items()}
-    L.write(out, config, runs, summaries, {"plans": plans, "executor": executor, "jobs": jobs})
+    L.write(out, config, runs, summaries, {"plans": plans, "executor": executor, "jobs": jobs}, source)
     verdicts = L.verdicts(summaries, budget)
     view = Table(title=f"Learning on perturbed robots: {seeds} seeds, budget {budget} trials, {chains} chains",
                  header_style="bold")
@@ -128,6 +129,7 @@ def envelope_cmd(
     if not picked or any(a not in ("1", "2") for a in picked):
         raise typer.BadParameter(f"{approaches!r}: use 1, 2 or 1,2", param_hint="--approaches")
     heights = E.coarse_grid(start, stop, step)
+    source = E.commit()  # the skills and the budget are frozen here
     try:
         with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=console,
                       transient=True) as progress:
@@ -141,7 +143,7 @@ def envelope_cmd(
     except Exception as exc:
         _fail(exc)
     E.write(out, cells, {"budget": budget, "grid": heights, "fine": fine, "robots": chosen,
-                         "approaches": [int(a) for a in picked]})
+                         "approaches": [int(a) for a in picked]}, source)
     view = Table(title=f"Simulated envelope (budget {budget} trials per cell)", header_style="bold")
     for col in ("robot", "approach", "climbed (cm)", "statics limit (cm)", "kinematic limit (cm)", "boundaries"):
         view.add_column(col)

@@ -231,11 +231,13 @@ def plot(cells: Sequence[Cell], path: Path) -> None:
     plt.close(fig)
 
 
-def write(out: Path, cells: Sequence[Cell], config: dict[str, Any]) -> None:
+def write(out: Path, cells: Sequence[Cell], config: dict[str, Any], source_commit: str | None = None) -> None:
+    """envelope.csv, envelope.json and envelope.png into ``out``; ``source_commit``: the commit the skills
+    and budget were frozen at (default: the current one)."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "envelope.csv").write_text(csv_text(cells))
     (out / "envelope.json").write_text(json.dumps({
-        "format": "cpqplan.envelope", "commit": commit(), **config,
+        "format": "cpqplan.envelope", "commit": source_commit or commit(), **config,
         "boundaries": {f"{r}|{a}": pairs for (r, a), pairs in boundaries(cells).items()},
         "cells": [{**asdict(c), "climbed": c.climbed} for c in cells]}, indent=1) + "\n")
     plot(cells, out / "envelope.png")

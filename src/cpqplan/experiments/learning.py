@@ -306,12 +306,13 @@ def plot(runs: Sequence[Run], budget: int, path: Path) -> None:
 
 
 def write(out: Path, config: Config, runs: Sequence[Run], summaries: Sequence[Summary],
-          extra: dict[str, Any]) -> None:
-    """learning.csv (one row per run), learning.json (everything) and learning.png into ``out``."""
+          extra: dict[str, Any], source_commit: str | None = None) -> None:
+    """learning.csv (one row per run), learning.json (everything) and learning.png into ``out``;
+    ``source_commit``: the commit the runs started on (default: the current one)."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "learning.csv").write_text(runs_csv(runs))
     (out / "learning.json").write_text(json.dumps({
-        "format": "cpqplan.learning", "commit": commit(), "config": asdict(config), **extra,
+        "format": "cpqplan.learning", "commit": source_commit or commit(), "config": asdict(config), **extra,
         "summary": [{**asdict(s), "success_rate": s.success_rate} for s in summaries],
         "verdicts": verdicts(summaries, config.budget), "runs": [asdict(r) for r in runs]}, indent=1) + "\n")
     plot(runs, config.budget, out / "learning.png")
