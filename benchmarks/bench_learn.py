@@ -17,11 +17,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from timing import median_time, report  # noqa: E402
+from timing import median_time, report
 
-from cpqplan.climb import plan_climb  # noqa: E402
-from cpqplan.learn import RolloutEvaluator, Sampler, policy_space, sample_perturbation  # noqa: E402
-from cpqplan.robot import RobotParams  # noqa: E402
+from cpqplan.climb import plan_climb
+from cpqplan.learn import RolloutEvaluator, Sampler, policy_space, sample_perturbation
+from cpqplan.robot import RobotParams
 
 
 def main() -> None:

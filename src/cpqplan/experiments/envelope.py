@@ -14,6 +14,8 @@ the source commit and the budget.
 
 from __future__ import annotations
 
+import csv
+import io
 import itertools
 import json
 import time
@@ -195,12 +197,13 @@ def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approache
 
 
 def csv_text(cells: Sequence[Cell]) -> str:
-    header = [*Cell.__dataclass_fields__, "climbed"]
-    lines = [",".join(header)]
+    """One row per cell (reasons hold commas: the csv module quotes them)."""
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=[*Cell.__dataclass_fields__, "climbed"], lineterminator="\n")
+    writer.writeheader()
     for c in cells:
-        row = {**asdict(c), "climbed": c.climbed}
-        lines.append(",".join("" if row[k] is None else str(row[k]) for k in header))
-    return "\n".join(lines) + "\n"
+        writer.writerow({k: "" if v is None else v for k, v in {**asdict(c), "climbed": c.climbed}.items()})
+    return out.getvalue()
 
 
 def plot(cells: Sequence[Cell], path: Path) -> None:

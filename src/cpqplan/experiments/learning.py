@@ -15,6 +15,8 @@ One job per (height, arm, seed) goes through a `cpqplan.jobs` executor; finished
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import math
 import statistics
@@ -245,15 +247,17 @@ def commit() -> str:
 
 
 def runs_csv(runs: Sequence[Run]) -> str:
-    header = ["height", "approach", "arm", "seed", "friction", "com", "torque", "success", "trials", "count",
-              "best_reward", "evaluations", "wall_time"]
-    lines = [",".join(header)]
+    """One row per run (the csv module quotes approach labels with commas)."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(["height", "approach", "arm", "seed", "friction", "com", "torque", "success", "trials", "count",
+                     "best_reward", "evaluations", "wall_time"])
     for r in runs:
         p = r.perturbation
-        lines.append(",".join(str(v) for v in (
-            r.height, r.approach, r.arm, r.seed, round(p["friction"], 4), round(p["com"], 4), round(p["torque"], 4),
-            r.success, "" if r.trials is None else r.trials, r.count, r.best_reward, r.evaluations, r.wall_time)))
-    return "\n".join(lines) + "\n"
+        writer.writerow([r.height, r.approach, r.arm, r.seed, round(p["friction"], 4), round(p["com"], 4),
+                         round(p["torque"], 4), r.success, "" if r.trials is None else r.trials, r.count,
+                         r.best_reward, r.evaluations, r.wall_time])
+    return out.getvalue()
 
 
 def curve_band(runs: Sequence[Run], budget: int) -> tuple[list[float], list[float], list[float]]:
