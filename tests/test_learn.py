@@ -195,8 +195,8 @@ def test_space_inside_the_landmark_intervals_with_the_plan(climb10):
         states = range(max(act.start - 1, 0) if p.field == "arrive_speed" else act.start, act.end + 1)
         lo = min(ranges[s][control[p.field]][0] for s in states)
         hi = max(ranges[s][control[p.field]][1] for s in states)
-        assert lo <= p.low <= p.initial <= p.high <= hi, p
-        if hi > lo:  # an open interval: shrunk by the margin, never on a landmark
+        assert min(lo, p.initial) <= p.low <= p.initial <= p.high <= max(hi, p.initial), p
+        if lo < p.initial < hi:  # an open interval holding the set-point: shrunk by the margin, off the landmarks
             assert lo < p.low < p.high < hi, p
     # a vector maps to a policy by replace: the initial point is the refined policy itself
     assert space.policy(space.initial()).actions == space.base.actions

@@ -13,9 +13,10 @@ Per action of the derived `Policy` (``cpqplan.execute.derive_policy``) the space
 **With the plan** every parameter ranges over what the plan allows for its control over the action: the hull
 of the numeric intervals of the control's magnitudes in the action's states (a refinement's ``ranges``, or the
 landmark values of the plan's magnitudes), shrunk at each end by ``margin`` (a fraction of the width, 2 %)
-so a value never sits on a landmark the plan does not visit. A control at a landmark (``v = zero``,
-``theta_f = zero``) gives a zero-width, fixed parameter. The speed range is v's converted to a track speed
-(``v / cos hd``). The arrive speed ranges over v's values from the state before the action on (the plan's
+so a value never sits on a landmark the plan does not visit, and grown where needed to hold the derived
+(refined) policy's own value, so the learner's first trial is that policy exactly. A control at a landmark
+(``v = zero``, ``theta_f = zero``) gives a zero-width, fixed parameter. The speed range is v's converted to a
+track speed (``v / cos hd``). The arrive speed ranges over v's values from the state before the action on (the plan's
 approach speed) but at least the skill's minimum creep. Durations range over the refinement's
 ``duration_range`` (capped at ``DURATION_CAP``).
 
@@ -58,7 +59,7 @@ class Parameter:
     field: str  # one of FIELDS
     low: float
     high: float
-    initial: float  # the derived policy's value, clipped into [low, high]
+    initial: float  # the derived policy's value (the box holds it)
 
     @property
     def name(self) -> str:
@@ -105,7 +106,7 @@ class PolicySpace:
         return self.width > 0
 
     def initial(self) -> np.ndarray:
-        """The derived (refined) policy's point, clipped into the space."""
+        """The derived (refined) policy's point (inside the box by construction)."""
         return np.array([p.initial for p in self.parameters])
 
     def centre(self) -> np.ndarray:
@@ -202,7 +203,9 @@ def policy_space(plan: Any, *, values: Sequence[Mapping[str, float]] | None = No
     params: list[Parameter] = []
 
     def add(index: int, name: str, lo: float, hi: float, initial: float) -> None:
-        params.append(Parameter(index, name, lo, hi, float(min(max(initial, lo), hi))))
+        # the refined set-point is allowed by definition: the executor aims a moving flipper at the next
+        # state's value, outside the action's own states, so the box grows to hold it (trial 1 = the policy)
+        params.append(Parameter(index, name, min(lo, initial), max(hi, initial), float(initial)))
 
     for i, act in enumerate(base.actions):
         states = range(act.start, act.end + 1)
