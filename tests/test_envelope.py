@@ -67,3 +67,18 @@ def test_envelope_cells_at_20_cm(tmp_path):
     assert data["format"] == "cpqplan.envelope" and len(data["cells"]) == 4 and data["budget"] == 2
     assert (tmp_path / "envelope.png").stat().st_size > 5_000
     assert len((tmp_path / "envelope.csv").read_text().splitlines()) == 5
+
+
+def test_envelope_cli_bad_flags_exit_2_and_write_nothing(tmp_path):
+    from typer.testing import CliRunner
+
+    from cpqplan_cli.app import app
+
+    out = tmp_path / "env"
+    runner = CliRunner()
+    for args in (["--robots", "default,tank"], ["--approaches", "3"], ["--from", "40", "--to", "10"],
+                 ["--executor", "dask"]):
+        result = runner.invoke(app, ["experiment", "envelope", "--out", str(out), *args])
+        assert result.exit_code == 2, (args, result.output)
+    assert "tank" in runner.invoke(app, ["experiment", "envelope", "--robots", "tank"]).output
+    assert not out.exists()
