@@ -16,7 +16,7 @@ from typing import Any
 from .domains.negotiator import classify
 from .execute import Rollout, execute
 from .model.problem import Problem, load_problem
-from .refine import Refinement, refine
+from .refine import Refinement, optimal_values, refine_or_reason
 from .shipped import shipped_model
 from .solve import solve
 from .status import Status
@@ -44,8 +44,7 @@ class ClimbReport:
     @property
     def refined_values(self) -> list[dict[str, float]] | None:
         """The refinement's per-state numbers when it is optimal (else the executor uses the plan's own)."""
-        ok = self.refinement is not None and self.refinement.status == "optimal"
-        return self.refinement.values if ok else None
+        return optimal_values(self.refinement)
 
     def summary(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -78,21 +77,20 @@ def height_text(text: str, unit: str = "cm") -> str:
 
 def plan_climb(step_height: str, *, start: str = "forward", quantitative: bool = True,
                model: str | Path | None = None, workers: int = 1, max_horizon: int = 40,
-               refine_plan: bool = True) -> ClimbReport:
-    """Plan and refine the climb of a step of ``step_height`` (``height_text``), without executing it. One
-    CP-SAT worker by default: the same call then returns the same plan every time."""
+               refine_plan: bool = True, overrides: dict[str, str] | None = None) -> ClimbReport:
+    """Plan and refine the climb of a step of ``step_height`` (``height_text``), without executing it.
+    ``start`` is the model's scenario; ``overrides`` sets other parameters (e.g. ``f_length``). One CP-SAT
+    worker by default: the same call then returns the same plan every time."""
     path = Path(model) if model is not None else shipped_model("negotiator_step")
     height = height_text(step_height)
-    problem = load_problem(path, start, overrides={"h_step": height}, quantitative=quantitative)
+    problem = load_problem(path, start, overrides={**(overrides or {}), "h_step": height},
+                           quantitative=quantitative)
     began = time.perf_counter()
     result = solve(problem, engine="cpsat", workers=workers, min_actions=True, max_horizon=max_horizon)
     report = ClimbReport(height, start, quantitative, result.status, classify(result.plan).label,
                          time.perf_counter() - began, problem, result.plan)
     if result.plan is not None and refine_plan:
-        try:
-            report.refinement = refine(result.plan, problem)
-        except RuntimeError as exc:  # no verdict from any solver: the witnesses still give set-points
-            report.refinement_error = str(exc)
+        report.refinement, report.refinement_error = refine_or_reason(result.plan, problem)
     return report
 
 

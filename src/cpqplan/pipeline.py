@@ -31,7 +31,7 @@ from typing import Any
 from .execute import Policy, Rollout, derive_policy, execute
 from .model.problem import Problem, load_problem
 from .plan import Plan
-from .refine import Refinement, refine
+from .refine import Refinement, optimal_values, refine_or_reason
 from .shipped import resolve_model
 from .solve import PlanResult, solve
 from .status import Status
@@ -131,10 +131,7 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
 
 def _refine(report: RunReport) -> None:
     began = time.perf_counter()
-    try:
-        report.refinement = refine(report.plan, report.problem)
-    except RuntimeError as exc:  # no verdict from any solver: the plan's own numbers still give set-points
-        report.refinement_error = str(exc)
+    report.refinement, report.refinement_error = refine_or_reason(report.plan, report.problem)
     report.stages["refine"] = time.perf_counter() - began
 
 
@@ -146,7 +143,7 @@ def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_
     if not simulated(problem.model):
         return
     report.simulated = True
-    report.policy = derive_policy(plan, values=_values(report.refinement))
+    report.policy = derive_policy(plan, values=optimal_values(report.refinement))
     robot = RobotParams.from_model(problem.model)
     if perturbation is not None:
         from .learn import sample_perturbation
@@ -168,7 +165,7 @@ def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_
 
         tell("learn", 0, learn_budget)
         began = time.perf_counter()
-        report.learning = learn(plan, problem, refinement=report.refinement, values=_values(report.refinement),
+        report.learning = learn(plan, problem, refinement=report.refinement, values=optimal_values(report.refinement),
                                 robot=robot, budget=learn_budget, chains=learn_chains, max_time=max_time,
                                 on_trial=lambda trial: tell("learn", trial.trial, learn_budget))
         report.stages["learn"] = time.perf_counter() - began
@@ -176,10 +173,6 @@ def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_
         tell("execute", 0, 1)  # the learnt policy's rollout (and video) is the report's
         report.rollout = execute(plan, problem, params=robot, max_time=max_time, policy=report.policy, record=record)
         tell("execute", 1, 1)
-
-
-def _values(refinement: Refinement | None) -> list[dict[str, float]] | None:
-    return refinement.values if refinement is not None and refinement.status == "optimal" else None
 
 
 def policy_dict(policy: Policy) -> dict[str, Any]:

@@ -24,6 +24,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from ..climb import plan_climb
 from ..domains.negotiator import classify
 from ..domains.statics import StaticsThresholds, com_shifted
 from ..jobs import make_executor
@@ -47,11 +48,9 @@ class Robot:
     def geometry(self) -> str:
         return "default" if self.f_length is None else f"F{self.f_length:g}"
 
-    def overrides(self, height: float) -> dict[str, str]:
-        out = {"h_step": f"{height:g} cm"}
-        if self.f_length is not None:
-            out["f_length"] = f"{self.f_length:g} cm"
-        return out
+    def overrides(self) -> dict[str, str]:
+        """The model parameters this robot changes (the step height is the cell's)."""
+        return {} if self.f_length is None else {"f_length": f"{self.f_length:g} cm"}
 
     def params(self, model: Any) -> RobotParams:
         base = RobotParams.from_model(model)
@@ -83,35 +82,16 @@ class Cell:
         return bool(self.direct or self.learnt)
 
 
-def _plan(robot: Robot, approach: int, height: float, model: str | Path | None, max_horizon: int) -> tuple:
-    from ..model.problem import load_problem
-    from ..refine import refine
-    from ..shipped import shipped_model
-    from ..solve import solve
-
-    path = Path(model) if model is not None else shipped_model("negotiator_step")
-    problem = load_problem(path, SCENARIO[approach], overrides=robot.overrides(height))
-    began = time.perf_counter()
-    result = solve(problem, engine="cpsat", workers=1, min_actions=True, max_horizon=max_horizon)
-    seconds = time.perf_counter() - began
-    refinement = None
-    if result.plan is not None:
-        try:
-            refinement = refine(result.plan, problem)
-        except RuntimeError:
-            refinement = None
-    return problem, result.plan, refinement, seconds
-
-
 def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
     """Plan one (geometry, approach, height) and try it on each robot of that geometry."""
     from ..learn import learn
 
     geometry, approach, height = key
     robots = [r for r in context["robots"] if r.geometry == geometry]
-    problem, plan, refinement, seconds = _plan(robots[0], approach, height, context["model"],
-                                               context["max_horizon"])
-    values = refinement.values if refinement is not None and refinement.status == "optimal" else None
+    report = plan_climb(f"{height:g}", start=SCENARIO[approach], model=context["model"],
+                        max_horizon=context["max_horizon"], overrides=robots[0].overrides())
+    problem, plan, refinement, values = report.problem, report.plan, report.refinement, report.refined_values
+    seconds = report.plan_seconds
     found = classify(plan).approach
     kind = "no plan" if plan is None else ("plan" if found == approach else "other approach")
     cells = []

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from .constraints import Group
 from .policy import ActionPolicy, Policy, Setpoint
-from .problem import Objective, Refinement, Refiner, Violation, refine
+from .problem import Objective, Refinement, Refiner, Violation, optimal_values, refine, refine_or_reason
 from .variables import Limits
 
 __all__ = ["ActionPolicy", "Group", "Limits", "Objective", "Policy", "Refinement", "Refiner", "Setpoint",
-           "Violation", "refine"]
+           "Violation", "optimal_values", "refine", "refine_or_reason"]

@@ -249,3 +249,17 @@ def refine(plan: Plan, problem: Problem, *, objective: Objective = "margin", mar
     """Refine ``plan`` (with or without witnesses) against ``problem``'s model: values, durations, policy."""
     limits = Limits(margin_floor=margin_floor, t_min=t_min, rates=dict(rates or {}))
     return Refiner(plan, problem, limits=limits, solver=solver).solve(objective)
+
+
+def refine_or_reason(plan: Plan, problem: Problem) -> tuple[Refinement | None, str]:
+    """``refine``, or (None, why) when no solver gives a verdict (the plan's witnesses still give set-points)."""
+    try:
+        return refine(plan, problem), ""
+    except RuntimeError as exc:
+        return None, str(exc)
+
+
+def optimal_values(refinement: Refinement | None) -> list[dict[str, float]] | None:
+    """The per-state numbers of an optimal refinement, else None (the executor then uses the plan's own)."""
+    return refinement.values if refinement is not None and refinement.status == "optimal" else None
+
