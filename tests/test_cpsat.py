@@ -231,3 +231,32 @@ def test_state_costs_are_the_primary_objective_of_both_engines(write_model):
     assert not any(problem.model.state_cost(s) for s in cheapest.plan.states)
     assert cheapest.plan.length == shortest.plan.length  # here the cheap route is as short
     assert cpqplan.plan(problem, search="bfs").status is Status.SOLVED_SATISFICING
+
+
+def test_factored_tables_allow_exactly_the_states_of_the_full_tables(monkeypatch):
+    """A sum's table split into magnitude and direction tables: the same plans, counted one by one."""
+    spec = tanks(3)
+    problem = cpqplan.build_problem(cpqplan.compile_model(spec), spec.scenarios["fill"])
+    enc = cpsat.encoding.Encoding(problem.model, problem.semantics)
+    factored = [con for rule in problem.model.rules for con in rule.constraints
+                if not isinstance(con, cpqplan.model.constraints.Require) and enc.factored_tuples(con) is not None]
+    assert factored, "tanks_3 has sums whose tables factor"
+    length = cpsat.plan_auto(problem, options=ONE).plan.length
+    count = cpsat.count_plans(problem, length, options=ONE)[0]
+    monkeypatch.setattr(cpsat.encoding.Encoding, "factored_tuples", lambda self, con: None)
+    assert cpsat.count_plans(problem, length, options=ONE)[0] == count == 64
+
+
+def test_gentle_breaks_ties_towards_the_controls_initial_values(write_model):
+    """Without costs, reaching c at vmax or inside (zero, vmax) takes as long; --gentle picks the slower."""
+    problem = cpqplan.load_problem(write_model(COSTLY.replace("v = vmax", "false"), "free.yaml"))
+    plain = cpsat.plan_auto(problem, options=ONE, objective=cpsat.Objective(actions=True))
+    gentle = cpsat.plan_auto(problem, options=ONE, objective=cpsat.Objective(actions=True, gentle=True))
+    assert gentle.status is Status.SOLVED_OPTIMALLY and gentle.plan.length == plain.plan.length
+    assert gentle.stats["objective"]["control_changes"] == plain.stats["objective"]["control_changes"]
+    v = next(q.index for q in problem.model.quantities if q.name == "v")
+    vmax = problem.model.quantities[v].magnitudes[-1]
+    assert all(state[v][0] < vmax for state in gentle.plan.states)  # never at top speed
+    zero = next(iter(problem.initial[v].mags))
+    assert gentle.stats["objective"]["effort"] == sum(abs(s[v][0] - zero) for s in gentle.plan.states[1:])
+    assert cpqplan.validate_plan(problem, gentle.plan).valid

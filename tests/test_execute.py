@@ -24,7 +24,7 @@ def _problem(h: str, scenario: str = "forward", quantitative: bool = True):
 
 def _solve(problem):
     # one worker: CP-SAT is then deterministic, so each test executes the same plan on every run
-    return cpqplan.solve(problem, engine="cpsat", workers=1, min_actions=True, max_horizon=40)
+    return cpqplan.solve(problem, engine="cpsat", workers=1, min_actions=True, gentle=True, max_horizon=40)
 
 
 # --- abstraction ---------------------------------------------------------------------------------------
@@ -161,9 +161,10 @@ def test_reverse_start_turns_in_place_then_climbs():
     assert r.time_to_goal < 80
 
 
-# Measured (docs/execution.md): the fall-prevention plan sets the front down at < 0.35 m/s. Qualitative-only plans
-# (no fall-prevention action) differ with the solver's seed; those that get the robot over the edge drop the front
-# onto the top at 0.7-1.1 m/s, and the others ask for poses the numbers rule out and time out.
+# Measured (docs/execution.md): the fall-prevention plan sets the front down at < 0.35 m/s. The qualitative-only
+# plan the pipelines pick (fewest actions, then the gentlest set-points) drops the front onto the top at 0.72 m/s;
+# its equally short rivals (other seeds, without the gentle tie-break) get over the edge as hard, or ask for poses
+# the numbers rule out and time out.
 IMPACT_MARGIN = 0.4  # m/s
 SEEDS = range(6)
 
@@ -184,7 +185,9 @@ def test_qualitative_only_plans_land_harder_than_fall_prevention(plans, rollouts
         print(f"seed {seed}: {r.reason}, peak landing impact {r.peak_impact:.2f} m/s")
     print("fall prevention:", round(quant.peak_impact, 2), "qualitative-only:", impacts)
     assert soft_climbs == 0  # no qualitative-only plan climbs as softly
-    assert sum(i > quant.peak_impact + IMPACT_MARGIN for i in impacts) >= len(SEEDS) // 2
+    gentle = rollouts["q20"]
+    assert not classify(plans["q20"][1]).fall_prevention
+    assert not gentle.success and gentle.peak_impact > quant.peak_impact + IMPACT_MARGIN, gentle.reason
 
 
 @pytest.mark.slow

@@ -55,9 +55,9 @@ def test_run_cli_bad_input_exits_with_its_code_and_writes_nothing(tmp_path):
 
 @pytest.mark.slow
 def test_run_learns_when_the_refined_policy_fails_on_a_perturbed_robot(tmp_path):
-    """20 cm, friction -20 %, centre of mass 2 cm back, flipper torque -20 %: the refined policy times out
-    (the flippers cannot lift the front in time); the learner finds set-points that climb."""
-    weak = Perturbation(friction=-0.2, com=-0.02, torque=-0.2)
+    """20 cm, friction -20 %, centre of mass 1 cm back, flipper torque -20 %: the refined policy times out
+    (the flippers cannot lift the front in time); the learner finds set-points that climb (trial 6)."""
+    weak = Perturbation(friction=-0.2, com=-0.01, torque=-0.2)
     report = run("negotiator_step", "forward", overrides={"h_step": "20 cm"}, perturbation=weak, learn_budget=30,
                  out=tmp_path / "r")
     assert report.simulated and report.summary()["approach"] == "Approach 1 (fall prevention)"

@@ -198,6 +198,8 @@ def plan_cmd(
         help="cpsat: QMD to the goal as a secondary objective (summed over the steps before the goal).")
     ] = QmdChoice.none,
     min_actions: Annotated[bool, typer.Option("--min-actions", help="cpsat: prefer fewer control changes.")] = False,
+    gentle: Annotated[bool, typer.Option(
+        "--gentle", help="cpsat, last tie-break: controls as close to their initial values as possible.")] = False,
     closest: Annotated[bool, typer.Option(
         "--closest", help="cpsat, fixed horizon: if the goal is out of reach, return the closest approach.")] = False,
     enumerate_all: Annotated[bool, typer.Option(
@@ -226,15 +228,16 @@ def plan_cmd(
     if transitions not in ("table", "clauses"):
         raise typer.BadParameter(f"{transitions!r}: use table or clauses", param_hint="--transitions")
     bound = _horizon(horizon)
-    if (enumerate_all or count or closest or qmd != QmdChoice.none or min_actions) and engine != EngineChoice.cpsat:
-        raise typer.BadParameter("--all, --count, --closest, --qmd and --min-actions need --engine cpsat")
+    if (enumerate_all or count or closest or qmd != QmdChoice.none or min_actions or gentle) \
+            and engine != EngineChoice.cpsat:
+        raise typer.BadParameter("--all, --count, --closest, --qmd, --min-actions and --gentle need --engine cpsat")
     if closest and bound in (None, "auto"):
         raise typer.BadParameter("--closest needs a fixed --horizon N", param_hint="--closest")
     try:
         prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative)
         result = solve(prob, engine=engine.value, horizon=bound, max_horizon=max_horizon, growth=growth,
-                       heuristic=heuristic.value, qmd=qmd.value, min_actions=min_actions, closest=closest,
-                       workers=workers, seed=seed, timeout=timeout, max_expansions=max_expansions,
+                       heuristic=heuristic.value, qmd=qmd.value, min_actions=min_actions, gentle=gentle,
+                       closest=closest, workers=workers, seed=seed, timeout=timeout, max_expansions=max_expansions,
                        max_memory_mb=max_memory, verbose=verbose, transitions=transitions)
         verdict = validate_plan(prob, result.plan) if (validate and result.plan is not None) else None
         plans = []

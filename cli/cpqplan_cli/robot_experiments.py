@@ -161,3 +161,65 @@ def envelope_cmd(
                          "; ".join(f"{a:g}-{b:g}" for a, b in bounds.get((robot, approach), [])) or "-")
     console.print(view)
     console.print(f"wrote {out / 'envelope.csv'}, {out / 'envelope.json'}, {out / 'envelope.png'}")
+
+
+@experiment_app.command("agreement")
+def agreement_cmd(
+    envelope: Annotated[Path, typer.Option(help="An envelope's folder or envelope.json "
+                                                "(from cpqplan experiment envelope).")] = Path("envelope"),
+    margin: Annotated[float, typer.Option(min=0, help="Cells this close (cm) to a simulated boundary are "
+                                                      "'near' it and left out of the target.")] = 2.0,
+    executor: ExecutorOpt = "processes",
+    jobs: Annotated[int, typer.Option(min=1, help="Plans at once (local processes).")] = 2,
+    scheduler: SchedulerOpt = None,
+    out: Annotated[Path, typer.Option("--out", "-o", help="Folder for agreement.csv and agreement.json.")]
+    = Path("agreement"),
+) -> None:
+    """The kinematic and the statics-aware model against the simulated envelope (docs/experiments/agreement.md).
+
+    Exits 1 when the statics-aware model disagrees with the simulation away from a boundary."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from cpqplan.errors import ModelError
+    from cpqplan.experiments import agreement as A
+
+    from .app import _check_scheduler, _fail
+
+    _check_scheduler(executor, scheduler)
+    try:
+        cells = A.load_cells(envelope)
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        _fail(ModelError(f"cannot read the envelope: {exc}", source=str(envelope)))
+    keys = {(c.robot, c.height) for c in cells}
+    try:
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      console=console, transient=True) as progress:
+            task = progress.add_task("agreement", total=len(keys))
+            rows = A.run(cells, margin=margin, executor=executor, workers=jobs, scheduler=scheduler,
+                         on_row=lambda r: progress.update(task, advance=1, description=(
+                             f"{r.robot}, {r.height:g} cm: {r.kinematic.label} / {r.statics.label}")))
+    except Exception as exc:
+        _fail(exc)
+    A.write(out, rows, {"envelope": str(envelope), "margin": margin})
+    view = Table(title="Planner and physics: the models' answers beside the simulated envelope (green agrees, "
+                       "red disagrees, yellow untested)", header_style="bold")
+    for col in ("robot", "height (cm)", "kinematic model", "statics-aware model", "simulated", "near a boundary",
+                "why the statics plan failed"):
+        view.add_column(col)
+    mark = {"agrees": "[green]", "disagrees": "[red]", "untested": "[yellow]"}
+    for r in rows:
+        view.add_row(r.robot, f"{r.height:g}", f"{mark[r.verdict('kinematic')]}{r.kinematic.label}",
+                     f"{mark[r.verdict('statics')]}{r.statics.label}", A.simulated_text(r),
+                     "yes" if r.near_boundary else "", r.failure("statics"))
+    console.print(view)
+    s = A.summary(rows)
+    for which, name in (("kinematic", "kinematic model"), ("statics", "statics-aware model")):
+        v = s[which]
+        console.print(f"{name}: agrees {v['agrees']}, disagrees {v['disagrees']}, untested {v['untested']} of "
+                      f"{s['rows']}; away from a boundary {v['agrees_away']} / {v['disagrees_away']} / "
+                      f"{v['untested_away']} of {s['away_from_boundary']}; median planning time "
+                      f"{v['plan_seconds_median']:.1f} s")
+    console.print(f"planning time, statics-aware / kinematic (medians): {s['statics_over_kinematic_time']}")
+    console.print(f"wrote {out / 'agreement.csv'}, {out / 'agreement.json'}")
+    if not s["target_met"]:
+        raise typer.Exit(1)

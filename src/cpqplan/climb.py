@@ -86,7 +86,8 @@ def plan_climb(step_height: str, *, start: str = "forward", quantitative: bool =
     problem = load_problem(path, start, overrides={**(overrides or {}), "h_step": height},
                            quantitative=quantitative)
     began = time.perf_counter()
-    result = solve(problem, engine="cpsat", workers=workers, min_actions=True, max_horizon=max_horizon)
+    result = solve(problem, engine="cpsat", workers=workers, min_actions=True, gentle=True,
+                   max_horizon=max_horizon)
     report = ClimbReport(height, start, quantitative, result.status, classify(result.plan).label,
                          time.perf_counter() - began, problem, result.plan)
     if result.plan is not None and refine_plan:

@@ -113,7 +113,8 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     problem = load_problem(path, scenario, overrides=dict(overrides or {}), quantitative=quantitative, source=source)
     tell("plan", 0, 1)
     began = time.perf_counter()
-    result = solve(problem, engine="cpsat", workers=workers, min_actions=True, max_horizon=max_horizon)
+    result = solve(problem, engine="cpsat", workers=workers, min_actions=True, gentle=True,
+                   max_horizon=max_horizon)
     report = RunReport(str(model), scenario, problem, result, stages={"plan": time.perf_counter() - began})
     tell("plan", 1, 1)
     if result.plan is not None:

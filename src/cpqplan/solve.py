@@ -19,6 +19,7 @@ Engine = Literal["cpsat", "astar", "bfs"]
 def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal["auto"] | None = None,
           max_horizon: int = 256, growth: Literal["linear", "geometric"] = "geometric",
           heuristic: str = "max", qmd: Literal["none", "max", "total"] = "none", min_actions: bool = False,
+          gentle: bool = False,
           closest: bool = False, workers: int | None = None, seed: int = 0, timeout: float | None = None,
           max_expansions: int | None = None, max_memory_mb: float | None = None, verbose: bool = False,
           transitions: Literal["table", "clauses"] = "table") -> PlanResult:
@@ -32,7 +33,7 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
     options = cpsat.SolverOptions(timeout=timeout, seed=seed, verbose=verbose, transitions=transitions)
     if workers is not None:
         options.workers = workers
-    objective = cpsat.Objective(qmd=qmd, actions=min_actions, closest=closest)
+    objective = cpsat.Objective(qmd=qmd, actions=min_actions, closest=closest, gentle=gentle)
     if horizon == "auto":
         if closest:
             raise ValueError("closest approach needs a fixed horizon")

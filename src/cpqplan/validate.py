@@ -201,6 +201,12 @@ def _step_ok(a: V, b: V, q: Quantity, semantics: str, from_point: bool) -> bool:
     return moved in (0, da) and db in (da, 0)
 
 
+def _relative(res: list[Fraction]) -> list[Fraction]:
+    """Resolutions of one dimension as exact multiples of the first: 0.1 deg and 1 deg are 1 : 10, which
+    their SI values (times pi / 180, as floats) only approximate."""
+    return [Fraction(float(r / res[0])).limit_denominator(10**6) for r in res]
+
+
 def _witness_ok(plan_model: CompiledModel, states: list[tuple[V, ...]], witnesses: list[tuple[int, ...]],
                 active: list[list[C.Constraint]]) -> None:
     res = [Fraction(q.resolution * f).limit_denominator(10**9)
@@ -213,12 +219,13 @@ def _witness_ok(plan_model: CompiledModel, states: list[tuple[V, ...]], witnesse
                                             f"{q.label(state[q.index][0])} ([{lo}, {hi}] units)")
         for con in active[i]:
             if isinstance(con, C.Sum):
-                x, y, z = (w[r[1]] * res[r[1]] for r in (con.x, con.y, con.z))
-                if abs(z - x - y) > res[con.x[1]] + res[con.y[1]]:
+                rx, ry, rz = _relative([res[r[1]] for r in (con.x, con.y, con.z)])
+                x, y, z = (w[con.x[1]] * rx, w[con.y[1]] * ry, w[con.z[1]] * rz)
+                if abs(z - x - y) > rx + ry:
                     raise _Broken("witness", i, f"{con.text} does not hold for the witness values")
             elif isinstance(con, C.Minus):
-                x, y = (w[r[1]] * res[r[1]] for r in (con.x, con.y))
-                if abs(x + y) > res[con.x[1]]:
+                rx, ry = _relative([res[r[1]] for r in (con.x, con.y)])
+                if abs(w[con.x[1]] * rx + w[con.y[1]] * ry) > rx:
                     raise _Broken("witness", i, f"{con.text} does not hold for the witness values")
             elif isinstance(con, C.Function):
                 forms = con.envelope_at(state[con.x[1]][0])

@@ -13,7 +13,7 @@ from typing import Any
 from ..model.conditions import Condition
 from ..plan import Plan
 
-MODEL = "negotiator_step"
+MODELS = ("negotiator_step", "negotiator_statics")  # the kinematic model and its statics-aware sibling
 
 # The same region names as the model's conditions, as conditions over one state.
 _AXLE_OVER_TOP = "pos_x > xs"
@@ -52,8 +52,8 @@ def classify(plan: Plan | None) -> Classification:
     if plan is None:
         return Classification(None, False, False, False)
     model = plan.model
-    if model.name != MODEL:
-        raise ValueError(f"classify reads plans of the {MODEL} model, not {model.name!r}")
+    if model.name not in MODELS:
+        raise ValueError(f"classify reads plans of the {' or '.join(MODELS)} models, not {model.name!r}")
     conds = {text: model.condition(text) for text in
              (_AXLE_OVER_TOP, _END_OVER_TOP, _FALL_PREVENTION, _ON_FLIPPERS, _MOVING, _TURNING)}
 

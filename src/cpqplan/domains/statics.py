@@ -117,3 +117,17 @@ def describe(t: StaticsThresholds) -> str:
             f"kinematic {t.kinematic.approach1_up_to:g}); Approach 2 up to {t.approach2_up_to:.1f} cm "
             f"(COM {t.approach2_com:.1f} at {t.approach2_pitch:.0f} deg, kinematic {t.kinematic.approach2_up_to:g})")
 
+
+
+def model_limits(f_length: float, b_length: float, com_lead: float, com_height: float,
+                 tip_pitch: float = TIP_PITCH) -> tuple[float, float]:
+    """The statics-aware model's own thresholds (cm, from its parameters in cm): the highest step each
+    approach can tip over when the base's line itself rests on the corner (no roller under it, so y = 0
+    front first and y = F on the flippers) and the COM is ``com_lead`` ahead of the midpoint and
+    ``com_height`` above that line, whatever the flipper angle. Approach 1 is also bounded by the flipper's
+    reach (F) and Approach 2 by the kinematic F + L/2 (models/negotiator_statics.yaml)."""
+    pitch = np.linspace(0.5, tip_pitch, 2000)
+    ones = np.ones_like(pitch)
+    one = _best(0 * ones, (b_length / 2 + com_lead) * ones, com_height * ones, pitch)
+    two = _best(f_length * ones, (b_length / 2 - com_lead) * ones, com_height * ones, pitch)
+    return min(one.height, f_length, b_length / 2), min(two.height, f_length + b_length / 2)

@@ -8,7 +8,7 @@
 
 The executor's flipper servo pushes with at most 5/8 of the actuator's limit (``executor.SERVO_SHARE``: 50 of
 80 N·m), so the torque perturbation scales the servo too (40..60 N·m): with friction −20 %, the centre of mass
-2 cm back and the torque −20 %, the refined 20 cm policy times out (tests/test_pipeline.py) and the learner
+1 cm back and the torque −20 %, the refined 20 cm policy times out (tests/test_pipeline.py) and the learner
 finds one that climbs.
 """
 

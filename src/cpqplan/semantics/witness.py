@@ -42,7 +42,12 @@ def _resolution(model: CompiledModel, qty: int) -> Fraction:
 
 
 def _integers(values: list[Fraction]) -> list[int]:
-    """The values as integer multiples of their greatest common divisor."""
+    """The values as integer multiples of their greatest common divisor.
+
+    They are compared as ratios to the first, each the nearest fraction with a denominator of at most
+    10^6: resolutions in one unit scaled by an irrational SI factor (degrees to radians) are rational
+    multiples of each other, which their float products only approximate."""
+    values = [Fraction(float(v / values[0])).limit_denominator(10**6) for v in values]
     num = math.gcd(*(v.numerator for v in values))
     den = math.lcm(*(v.denominator for v in values))
     base = Fraction(num, den)

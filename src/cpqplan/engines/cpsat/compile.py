@@ -35,6 +35,7 @@ class Objective:
     qmd: Literal["none", "max", "total"] = "none"
     actions: bool = False
     closest: bool = False  # the goal need not be reached: minimise the QMD at the horizon instead
+    gentle: bool = False  # last: the controls' total distance from their initial values, step by step
 
 
 class Compilation:
@@ -58,7 +59,7 @@ class Compilation:
         # per value: linking by v == sum(k * b[k]) instead triggers an ortools 9.15 presolve bug that
         # declares feasible models infeasible (tests/corpus/presolve_drops_function_plan.yaml).
         self.v, self.b = [], []
-        false = self._true.Not()
+        false = self._false = self._true.Not()
         window = None if reach is None else [reach.layer(t) for t in range(horizon + 1)] if closest \
             else reach.window(horizon)
         for t in range(horizon + 1):
@@ -104,6 +105,21 @@ class Compilation:
                 lit = self.m.new_bool_var(f"in{t}_{x}")
                 self.m.add(lit == sum(self.b[t][x][k] for k in ks))
             self._lits[key] = lit
+        return self._lits[key]
+
+    def parts(self, t: int, x: int) -> tuple[cp_model.IntVar, cp_model.IntVar]:
+        """Integer variables for the magnitude and the direction of quantity x at step t, each fixed by
+        the one-hot literal that holds (made on first use, for factored constraint tables)."""
+        key = ("parts", t, x)
+        if key not in self._lits:
+            ks = [k for k, lit in enumerate(self.b[t][x]) if lit is not self._false]
+            vals = [self.enc.values[x][k] for k in ks]
+            mag = self.m.new_int_var_from_domain(cp_model.Domain.from_values(sorted({m for m, _ in vals})), f"m{t}_{x}")
+            drn = self.m.new_int_var_from_domain(cp_model.Domain.from_values(sorted({d for _, d in vals})), f"d{t}_{x}")
+            for k, (m, d) in zip(ks, vals, strict=True):
+                self.m.add(mag == m).only_enforce_if(self.b[t][x][k])
+                self.m.add(drn == d).only_enforce_if(self.b[t][x][k])
+            self._lits[key] = (mag, drn)
         return self._lits[key]
 
     def cond_lit(self, cond: K.Condition, t: int) -> cp_model.IntVar:
@@ -212,8 +228,15 @@ class Compilation:
             return
         step = con.refs[0][0]
         qs = self.enc.quantities_of(con)
-        self.m.add_allowed_assignments([self.v[t + step][q] for q in qs],
-                                       self.enc.constraint_tuples(_at_step_zero(con))).only_enforce_if(enforce)
+        factored = self.enc.factored_tuples(_at_step_zero(con))
+        if factored is None:
+            self.m.add_allowed_assignments([self.v[t + step][q] for q in qs],
+                                           self.enc.constraint_tuples(_at_step_zero(con))).only_enforce_if(enforce)
+        else:
+            mags, dirs = factored
+            parts = [self.parts(t + step, q) for q in qs]
+            self.m.add_allowed_assignments([m for m, _ in parts], mags).only_enforce_if(enforce)
+            self.m.add_allowed_assignments([d for _, d in parts], dirs).only_enforce_if(enforce)
         if step == 0:
             key = pair_key(con)
             numeric = isinstance(con, C.Sum | C.Minus | C.Mult) or (isinstance(con, C.Function) and con.envelope)
@@ -387,6 +410,26 @@ class Compilation:
     def upper_bound(term: cp_model.IntVar) -> int:
         """The largest value an objective term (a literal or an integer variable) can take."""
         return int(term.domain.max())
+
+    def effort_terms(self) -> list:
+        """Per state after the initial one and before the goal: how far (in magnitude steps: a landmark
+        and the interval beside it are one apart) each control is from its initial magnitude. The last
+        tie-break: among equally cheap plans with as few actions, the gentlest set-points."""
+        terms = []
+        for c in self.compiled.controls:
+            start = self.problem.initial.get(c)
+            if start is None or len(start.mags) != 1:
+                continue
+            m0 = next(iter(start.mags))
+            costs = [abs(m - m0) for m, _ in self.enc.values[c]]
+            top = max(costs)
+            for t in range(1, self.H + 1):
+                value = sum(k * lit for k, lit in zip(costs, self.b[t][c], strict=True) if k)
+                gated = self.m.new_int_var(0, top, f"effort{t}_{c}")
+                self.m.add(gated == value).only_enforce_if(self.done[t - 1].Not())
+                self.m.add(gated == 0).only_enforce_if(self.done[t - 1])
+                terms.append(gated)
+        return terms
 
     def action_changes(self) -> list:
         """Literals, one per step, implied by a change of any control value (before the goal)."""

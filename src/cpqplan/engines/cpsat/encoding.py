@@ -64,3 +64,23 @@ class Encoding:
                     allowed.append(combo)
             self._tables[key] = allowed
         return self._tables[key]
+
+    def factored_tuples(self, con: C.Constraint) -> tuple[list[tuple[int, ...]], list[tuple[int, ...]]] | None:
+        """The constraint's table as (magnitude tuples, direction tuples) when it is exactly their
+        product — a combination holds iff its magnitudes and its directions each do — else None (also
+        when factoring would not shrink it).
+
+        QSIM's sum holds this way (magnitudes with corresponding values; derivatives by sign addition):
+        on the Negotiator one 3341-row table becomes 257 + 13 rows. The test is exact, so the factored
+        encoding allows the same states as the table it replaces."""
+        key = ("F", con)
+        if key not in self._tables:
+            qs = self.quantities_of(con)
+            allowed = self.constraint_tuples(con)
+            mags = {tuple(self.values[q][k][0] for q, k in zip(qs, combo, strict=True)) for combo in allowed}
+            dirs = {tuple(self.values[q][k][1] for q, k in zip(qs, combo, strict=True)) for combo in allowed}
+            product = sum(1 for combo in itertools.product(*(self.values[q] for q in qs))
+                          if tuple(m for m, _ in combo) in mags and tuple(d for _, d in combo) in dirs)
+            exact = product == len(allowed) and len(mags) + len(dirs) < len(allowed)
+            self._tables[key] = (sorted(mags), sorted(dirs)) if exact else None
+        return self._tables[key]

@@ -40,6 +40,13 @@ class SolverOptions:
     # CP-SAT's presolve probing level (its own default is 2). Probing the one-hot and table literals
     # of a long horizon costs more than it saves: docs/cpsat.md, "Solver settings".
     probing: int = 0
+    # CP-SAT's in-search clause vivification and probing (on by default). On the Negotiator's long
+    # horizons it spent most of each solve re-probing at the root: docs/cpsat.md, "Solver settings".
+    inprocessing: bool = False
+    # Presolve rounds (CP-SAT's default 3) and symmetry detection (its default 2): one round and none
+    # leave these models as small, in a fraction of the presolve's time.
+    presolve_iterations: int = 1
+    symmetry: int = 0
 
 
 def _solver(opts: SolverOptions, remaining: float | None) -> cp_model.CpSolver:
@@ -47,6 +54,9 @@ def _solver(opts: SolverOptions, remaining: float | None) -> cp_model.CpSolver:
     solver.parameters.num_workers = opts.workers
     solver.parameters.random_seed = opts.seed
     solver.parameters.cp_model_probing_level = opts.probing
+    solver.parameters.use_sat_inprocessing = opts.inprocessing
+    solver.parameters.max_presolve_iterations = opts.presolve_iterations
+    solver.parameters.symmetry_level = opts.symmetry
     if opts.workers == 1:
         solver.parameters.search_branching = cp_model.AUTOMATIC_SEARCH
     if remaining is not None:
@@ -78,8 +88,9 @@ def _stats(solver: cp_model.CpSolver, seconds: float, horizon: int) -> dict[str,
 
 def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJECTIVE,
          options: SolverOptions | None = None, encoding: Encoding | None = None,
-         reach: Reachability | None = None) -> PlanResult:
-    """Shortest plan of length <= horizon, then the secondary objective terms."""
+         reach: Reachability | None = None, min_length: int = 0, max_cost: int | None = None) -> PlanResult:
+    """Shortest plan of length <= horizon, then the secondary objective terms (among the plans of at
+    least ``min_length`` transitions costing at most ``max_cost``, when given)."""
     opts = options or SolverOptions()
     start = time.perf_counter()
     reach = reach or Reachability(problem)
@@ -95,14 +106,20 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
     build = time.perf_counter() - start
     secondary = comp.qmd_terms(objective.qmd) if objective.qmd != "none" else []
     changes = comp.action_changes() if objective.actions else []
+    effort = comp.effort_terms() if objective.gentle else []
     cost = None if objective.closest else comp.plan_cost_expr()
+    if min_length:
+        comp.m.add(comp.length_expr() >= min_length)
+    if max_cost is not None and cost is not None:
+        comp.m.add(cost <= max_cost)
     if objective.closest:
         comp.m.minimize(sum(secondary))
     else:
         # lexicographic in one solve: one unit of the primary outweighs every secondary total
         rest = secondary + changes
-        weight = 1 + sum(comp.upper_bound(term) for term in rest)
-        comp.m.minimize(weight * cost + sum(rest))
+        last = 1 + sum(comp.upper_bound(term) for term in effort)
+        weight = last * (1 + sum(comp.upper_bound(term) for term in rest))
+        comp.m.minimize(weight * cost + last * sum(rest) + sum(effort))
     solver = _solver(opts, opts.timeout)
     status = solver.Solve(comp.m)
     stats = {"engine": "cpsat", "build_seconds": round(build, 6),
@@ -122,6 +139,8 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
         parts["qmd_" + objective.qmd] = int(sum(solver.Value(s) for s in secondary))
     if changes:
         parts["control_changes"] = int(sum(solver.Value(c) for c in changes))
+    if effort:
+        parts["effort"] = int(sum(solver.Value(e) for e in effort))
     stats["objective"] = parts
     found = _extract(comp, solver)
     if objective.closest:
@@ -175,14 +194,21 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
         tried.append({"horizon": horizon, "status": result.status.value, "seconds": result.stats.get("seconds")})
         cost = result.stats.get("objective", {}).get("cost")
         if result.plan is not None and cost is not None and cost - 1 > horizon:
-            # a cheaper plan has fewer than `cost` transitions (each costs at least 1): one solve there
-            # settles it (its model holds every plan up to that length)
+            # A plan as cheap has at most `cost - 1` transitions (each costs at least 1) and, the plans
+            # up to `horizon` being settled, more than `horizon`: one solve over just those settles it.
+            # It admits equal cost, so the fewest-actions tie-break also sees the longer plans.
             step_opts.timeout = None if opts.timeout is None else opts.timeout - (time.perf_counter() - began)
-            wider = plan(problem, cost - 1, objective=objective, options=step_opts, encoding=encoding, reach=reach)
-            tried.append({"horizon": cost - 1, "status": wider.status.value, "seconds": wider.stats.get("seconds")})
-            if wider.plan is not None:
-                result = wider
-            else:  # the wider solve did not finish: the plan in hand is not proven cheapest
+            wider = plan(problem, cost - 1, objective=objective, options=step_opts, encoding=encoding, reach=reach,
+                         min_length=horizon + 1, max_cost=cost)
+            tried.append({"horizon": cost - 1, "status": wider.status.value, "seconds": wider.stats.get("seconds"),
+                          "min_length": horizon + 1, "max_cost": cost})
+            if wider.plan is not None and wider.status == Status.SOLVED_OPTIMALLY:
+                if _rank(wider) < _rank(result):
+                    result = wider
+            elif wider.status != Status.UNSOLVABLE_INCOMPLETELY:
+                # the wider solve did not finish: the plan in hand is not proven cheapest
+                if wider.plan is not None and _rank(wider) < _rank(result):
+                    result = wider
                 result.status = Status.SOLVED_SATISFICING
         if result.plan is not None or result.status in (Status.TIMEOUT, Status.INTERNAL_ERROR,
                                                         Status.UNSOLVABLE_PROVEN):
@@ -196,6 +222,13 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
                                "seconds": round(time.perf_counter() - began, 6)},
                               f"no plan of length <= {max_horizon}")
         horizon = horizon + 1 if growth == "linear" else _doubling_step(horizon, max_horizon)
+
+
+def _rank(result: PlanResult) -> tuple[int, int, int]:
+    """A plan's place in the lexicographic objective: its cost, its secondary terms' total, its effort."""
+    parts = result.stats["objective"]
+    return (parts["cost"], sum(v for k, v in parts.items() if k not in ("length", "cost", "effort")),
+            parts.get("effort", 0))
 
 
 def _doubling_step(horizon: int, max_horizon: int) -> int:

@@ -1,0 +1,70 @@
+"""CP-SAT's own presolve and search settings against the engine's, on the same problems in one process.
+
+The engine turns off in-search inprocessing (clause vivification and probing), runs one presolve
+round and skips symmetry detection (``SolverOptions``; docs/cpsat.md, "Solver settings"). This
+script times ``plan_auto`` both ways — the Negotiator's Table 2 rows (shortest plan, then fewest
+actions, as ``cpqplan experiment table2``) and tanks_N — and prints the medians and their ratio.
+
+    python benchmarks/bench_settings.py [--repeats 3] [--workers 1] [--quick] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+
+from timing import median_time, report  # benchmarks/timing.py (the script folder is on sys.path)
+
+import cpqplan
+from cpqplan.engines import cpsat
+from cpqplan.experiments.table2 import CONFIGURATIONS
+from cpqplan.generators import tanks
+from cpqplan.shipped import shipped_model
+
+# CP-SAT's defaults for the four settings the engine changes (probing included, for the record).
+CPSAT_DEFAULTS = {"inprocessing": True, "presolve_iterations": 3, "symmetry": 2, "probing": 2}
+
+
+def problems(quick: bool) -> list[tuple[str, cpqplan.Problem, cpsat.Objective, int]]:
+    out = []
+    for config in CONFIGURATIONS[:2] if quick else CONFIGURATIONS:
+        overrides = {"h_step": config.step_height} if config.step_height else {}
+        problem = cpqplan.load_problem(shipped_model("negotiator_step"), config.start, overrides=overrides,
+                                       quantitative=config.quantitative)
+        out.append((f"negotiator {config.name}", problem, cpsat.Objective(actions=True), 40))
+    for n in (5,) if quick else (5, 10, 20):
+        spec = tanks(n)
+        problem = cpqplan.build_problem(cpqplan.compile_model(spec), spec.scenarios["fill"])
+        out.append((f"tanks_{n}", problem, cpsat.Objective(), 4 * n + 8))
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--quick", action="store_true", help="two Negotiator rows and tanks_5 only")
+    parser.add_argument("--json", dest="json_out", help="write the rows as JSON here")
+    args = parser.parse_args()
+    ours = cpsat.SolverOptions(workers=args.workers)
+    theirs = replace(ours, **CPSAT_DEFAULTS)
+    rows = []
+    for label, problem, objective, bound in problems(args.quick):
+        timed = {}
+        for name, opts in (("cpsat_defaults", theirs), ("engine", ours)):
+            seconds, result = median_time(lambda p=problem, o=opts, b=bound, j=objective: cpsat.plan_auto(
+                p, max_horizon=b, objective=j, options=o), args.repeats)
+            timed[name] = (seconds, result)
+        (t_default, r_default), (t_engine, r_engine) = timed["cpsat_defaults"], timed["engine"]
+        rows.append({"problem": label, "status": r_engine.status.value,
+                     "length": r_engine.plan.length if r_engine.plan else None,
+                     "same_length": (r_default.plan.length if r_default.plan else None)
+                     == (r_engine.plan.length if r_engine.plan else None),
+                     "cpsat_defaults_s": round(t_default, 3), "engine_s": round(t_engine, 3),
+                     "speed_up": round(t_default / t_engine, 2)})
+    report(rows, f"CP-SAT settings: its defaults vs the engine's ({args.workers} workers, "
+           f"median of {args.repeats})", args.json_out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,95 @@
+"""The statics-aware Negotiator model: it keeps Table 2's qualitative and 20 cm rows, its approaches switch
+where its own statics thresholds say, and ``experiment agreement`` sets it beside the simulated envelope."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import cpqplan
+from cpqplan.domains.negotiator import classify
+from cpqplan.domains.statics import model_limits
+from cpqplan.experiments import agreement as A
+from cpqplan.experiments import envelope as E
+from cpqplan.experiments.table2 import CONFIGURATIONS, expected, run_row
+
+STATICS = cpqplan.shipped_model("negotiator_statics")
+
+
+def plan(height: str | None, start: str = "forward", **overrides: str):
+    values = {"h_step": height, **overrides} if height else dict(overrides)
+    problem = cpqplan.load_problem(STATICS, start, overrides=values, quantitative=height is not None)
+    result = cpqplan.solve(problem, workers=1, min_actions=True, max_horizon=40)
+    if result.plan is not None:
+        assert cpqplan.validate_plan(problem, result.plan).valid
+    return result
+
+
+def test_the_com_parameters_come_from_the_mass_layout_and_move_the_limits():
+    default = A.statics_overrides(E.ROBOTS[0].params(cpqplan.load_problem(STATICS).model))
+    assert default == {"com_lead": "3.36 cm", "com_height": "2.26 cm"}
+    one, two = model_limits(30, 60, 3.36, 2.26)
+    assert 25.5 < one < 26.0 and 49.5 < two < 50.0  # below the kinematic 30 / 60
+    forward, back = model_limits(30, 60, 8.36, 2.26), model_limits(30, 60, -1.64, 2.26)
+    assert forward[0] == 30.0 and back[0] < one  # moving the COM trades Approach 1 height ...
+    assert forward[1] < two < back[1]  # ... for Approach 2 height
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("config", [c for c in CONFIGURATIONS if c.step_height in (None, "20 cm")],
+                         ids=lambda c: c.name)
+def test_statics_model_keeps_the_qualitative_and_20_cm_rows_of_table2(config):
+    row = run_row(config, model=STATICS)
+    assert row.valid and row.classification == expected(config), row.classification
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("height,approach", [("26 cm", 1), ("27 cm", 2), ("51 cm", 2), ("52 cm", None)])
+def test_approaches_switch_at_the_models_statics_limits(height, approach):
+    """Derived limits 25.8 cm (Approach 1) and 49.8 cm (Approach 2), which the witnesses' tolerances stretch
+    by about a centimetre; the kinematic model's are 30 and 60."""
+    result = plan(height)
+    assert classify(result.plan).approach == approach
+    if approach is None:
+        assert result.status is cpqplan.Status.UNSOLVABLE_INCOMPLETELY
+
+
+@pytest.mark.slow
+def test_agreement_of_both_models_with_a_simulated_envelope(tmp_path):
+    robots = [E.ROBOTS[0], E.ROBOTS[3]]  # default; COM 5 cm back: Approach 1 up to 21.3 cm in the statics model
+    cells = E.run([25.0], robots=robots, approaches=[1], budget=2, refine_boundaries=False, executor="serial")
+    E.write(tmp_path / "env", cells, {"budget": 2})
+    rows = A.run(A.load_cells(tmp_path / "env"), robots=robots, executor="serial")
+    by = {r.robot: r for r in rows}
+    assert [r.robot for r in rows] == ["default", "COM -5 cm"]
+    assert by["default"].kinematic.approach == 1 and by["default"].statics.approach == 1
+    assert by["COM -5 cm"].kinematic.approach == 1 and by["COM -5 cm"].statics.approach == 2
+    for r in rows:  # the simulation tried Approach 1 only
+        assert r.tried == [1] and r.simulated in ([], [1])
+        assert r.verdict("kinematic") == ("agrees" if 1 in r.simulated else "disagrees")
+    assert by["COM -5 cm"].verdict("statics") == "untested"  # its Approach 2 was not executed
+    assert by["COM -5 cm"].failure("statics") == "not executed"
+    assert by["default"].verdict("statics") == by["default"].verdict("kinematic")
+    A.write(tmp_path / "agree", rows, {"margin": 2.0})
+    data = json.loads((tmp_path / "agree" / "agreement.json").read_text())
+    assert data["format"] == "cpqplan.agreement" and len(data["rows"]) == 2
+    assert data["summary"]["rows"] == 2 and data["summary"]["statics_over_kinematic_time"] > 0
+    assert len((tmp_path / "agree" / "agreement.csv").read_text().splitlines()) == 3
+
+
+def test_agreement_cli_rejects_a_file_that_is_not_an_envelope(tmp_path):
+    from typer.testing import CliRunner
+
+    from cpqplan_cli.app import app
+
+    bad = tmp_path / "envelope.json"
+    bad.write_text(json.dumps({"format": "something else"}))
+    out = tmp_path / "agree"
+    runner = CliRunner()
+    for source, code in ((bad, 3), (tmp_path / "missing", 3)):
+        result = runner.invoke(app, ["experiment", "agreement", "--envelope", str(source), "--out", str(out)])
+        assert result.exit_code == code, result.output
+        assert "envelope" in result.output
+    assert runner.invoke(app, ["experiment", "agreement", "--margin", "-1", "--out", str(out)]).exit_code == 2
+    assert not out.exists()
