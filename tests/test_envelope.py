@@ -76,7 +76,7 @@ def test_envelope_cli_bad_flags_exit_2_and_write_nothing(tmp_path):
 
     out = tmp_path / "env"
     runner = CliRunner()
-    for args in (["--robots", "default,tank"], ["--approaches", "3"], ["--from", "40", "--to", "10"],
+    for args in (["--robots", "default,tank"], ["--approaches", "3"], ["--from", "40", "--to", "10"], ["--fine", "-1"],
                  ["--executor", "dask"]):
         result = runner.invoke(app, ["experiment", "envelope", "--out", str(out), *args])
         assert result.exit_code == 2, (args, result.output)

@@ -95,7 +95,7 @@ def envelope_cmd(
     start: Annotated[float, typer.Option("--from", min=1, help="Lowest step height, cm.")] = 5.0,
     stop: Annotated[float, typer.Option("--to", min=1, help="Highest step height, cm.")] = 100.0,
     step: Annotated[float, typer.Option(min=0.5, help="Coarse grid spacing, cm.")] = 5.0,
-    fine: Annotated[float, typer.Option(min=0.1, help="Spacing between grid heights where the outcome changes "
+    fine: Annotated[float, typer.Option(min=0, help="Spacing between grid heights where the outcome changes "
                                                       "(0 turns the refinement off).")] = 1.0,
     robots: Annotated[str, typer.Option(help="Robots, comma-separated: default, 'flipper 45 cm', 'COM +5 cm', "
                                              "'COM -5 cm'.")] = "default,flipper 45 cm,COM +5 cm,COM -5 cm",
