@@ -76,7 +76,7 @@ quantities:
     resolution: 1 mm
 
 conditions:
-  # the five supports that ask where the weight is, with the base resting on the corner: of the COM
+  # the four supports that ask where the weight is while the base rests on the corner: of the COM, both ways
   p_base_on_corner: pos_bx <= bxs and pos_x >= xs and pos_y >= h and pos_by = by0 and (comy <= ch or comx <= cxs)
   p_cantilever: >-
     pos_by = bh and pos_bx >= bxs and c2x >= cxe and (comy >= ch and comx >= cxs or pos_y >= h)
@@ -86,7 +86,7 @@ conditions:
 
 rules:
   - name: statics
-    doc: the COM's effective height over the base's line, from the base end, the pitch and the projections
+    doc: where the COM is, from the base end, the pitch and the projections (comy its height test, comx its horizontal one)
     constraints:
       - "function(sby, ka)": {points: [[mL, kamax], [zero, zero], [pL, kamin]],
                               expr: "-(b_length / 2 + com_lead) * sby / b_length"}
