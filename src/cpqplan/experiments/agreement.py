@@ -17,6 +17,7 @@ import csv
 import io
 import itertools
 import json
+import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -77,9 +78,6 @@ class Row:
         if answer.approach in self.simulated:
             return "agrees"
         return "disagrees" if answer.approach in self.tried else "untested"
-
-    def agrees(self, which: str) -> bool:
-        return self.verdict(which) == "agrees"
 
     def failure(self, which: str) -> str:
         """Why the simulation did not climb with the approach the model plans ('' if it did, or none planned)."""
@@ -169,19 +167,11 @@ def summary(rows: Sequence[Row]) -> dict[str, Any]:
     for which in MODELS:
         out[which] = {**{f"{v}_away": sum(r.verdict(which) == v for r in away) for v in VERDICTS},
                       **{v: sum(r.verdict(which) == v for r in rows) for v in VERDICTS},
-                      "plan_seconds_median": _median([getattr(r, which).seconds for r in rows])}
+                      "plan_seconds_median": statistics.median([getattr(r, which).seconds for r in rows] or [0.0])}
     kin, sta = out["kinematic"]["plan_seconds_median"], out["statics"]["plan_seconds_median"]
     out["statics_over_kinematic_time"] = round(sta / kin, 2) if kin else None
     out["target_met"] = out["statics"]["disagrees_away"] == 0
     return out
-
-
-def _median(values: list[float]) -> float:
-    values = sorted(values)
-    if not values:
-        return 0.0
-    mid = len(values) // 2
-    return values[mid] if len(values) % 2 else (values[mid - 1] + values[mid]) / 2
 
 
 def load_cells(path: Path) -> list[Cell]:
