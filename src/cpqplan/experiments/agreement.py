@@ -25,6 +25,7 @@ from typing import Any
 
 from ..domains.negotiator import classify
 from ..jobs import make_executor
+from ..model.loader import load_model
 from ..model.problem import load_problem
 from ..robot import RobotParams
 from ..shipped import shipped_model
@@ -99,8 +100,7 @@ def answer(which: str, robot: Robot, height: float, *, max_horizon: int = 40) ->
     path = shipped_model(MODELS[which])
     overrides = {"h_step": f"{height:g} cm", **robot.overrides()}
     if which == "statics":
-        base = load_problem(path, "forward", overrides=overrides)
-        overrides.update(statics_overrides(robot.params(base.model)))
+        overrides.update(statics_overrides(robot.params(load_model(path, overrides))))
     problem = load_problem(path, "forward", overrides=overrides)
     result = solve(problem, engine="cpsat", workers=1, min_actions=True, max_horizon=max_horizon)
     found = classify(result.plan)
