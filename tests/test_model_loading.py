@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 import cpqplan
@@ -223,3 +225,23 @@ def test_named_condition_errors_name_the_field(write_model, extra, field, reason
     with pytest.raises(ModelError) as err:
         cpqplan.load_model(write_model(NAMED % extra))
     assert any(field in d and reason in d for d in err.value.details), err.value.details
+
+
+@pytest.mark.parametrize(("expr", "fast"), [("F * sin(phi)", True), ("F * cos(phi) - 2 * cm", True),
+                                            ("5", False)])
+def test_function_expressions_evaluate_on_floats_only_where_they_agree_with_units(expr, fast):
+    """The float form of a declared function (parsed once, SI floats) replaces the unit-checked one only
+    where both give the same values; "5" means 5 cm with units but 5 m on SI floats."""
+    from cpqplan.model.compiled import _function_of
+    from cpqplan.model.quantity import Quantity
+    from cpqplan.units import parse_quantity
+
+    phi = Quantity(name="phi", landmarks=("m90", "zero", "p90"), values=(-90.0, 0.0, 90.0), unit="deg",
+                   resolution=1.0)
+    h = Quantity(name="h", landmarks=("mF", "zero", "F"), values=(-30.0, 0.0, 30.0), unit="cm", resolution=0.1)
+    params = {"F": parse_quantity("30 cm")}
+    f = _function_of(expr, phi, h, params)
+    assert (f.__name__ == "fast") is fast
+    expected = {"F * sin(phi)": 30 * math.sin(math.radians(40)),
+                "F * cos(phi) - 2 * cm": 30 * math.cos(math.radians(40)) - 2, "5": 5.0}[expr]
+    assert f(40.0) == pytest.approx(expected, rel=1e-12)

@@ -87,3 +87,33 @@ def evaluate(expression: str | float | int, parameters: Mapping[str, pint.Quanti
     if isinstance(value, bool) or not isinstance(value, int | float | pint.Quantity):
         raise ValueError(f"{text!r} does not evaluate to a number")
     return value
+
+
+def _si(value: pint.Quantity | float) -> float:
+    return float(value.to_base_units().magnitude) if isinstance(value, pint.Quantity) else float(value)
+
+
+def float_function(expression: str, parameters: Mapping[str, pint.Quantity], variable: str):
+    """``expression`` as a plain float function of ``variable``, everything in SI base units.
+
+    Parsed once and evaluated without pint: a function's envelope samples it thousands of times
+    (``evaluate`` with units costs ~0.2 ms a call). Callers check it against ``evaluate``, because a
+    bare number means "in the result's unit" there but "in SI" here."""
+    names = {name: _si(value) for name, value in parameters.items()}
+
+    def resolve(node):
+        name = node.id
+        if name in names:
+            return names[name]
+        if name in CONSTANTS:
+            return CONSTANTS[name]
+        return _si(registry().Quantity(1, name))
+
+    evaluator = simpleeval.SimpleEval(operators=OPERATORS, functions=FUNCTIONS, names=resolve)
+    tree = evaluator.parse(str(expression).strip())
+
+    def f(x: float) -> float:
+        names[variable] = x
+        return float(evaluator.eval("", previously_parsed=tree))
+
+    return f

@@ -14,7 +14,7 @@ from typing import Any
 import pint
 
 from ..errors import ModelError
-from ..expressions import evaluate
+from ..expressions import evaluate, float_function
 from ..semantics.envelope import envelope_forms
 from ..units import magnitude_in, registry, unit
 from . import conditions
@@ -311,12 +311,31 @@ def _function_of(expr: str, qx: Quantity, qy: Quantity, params: Mapping[str, pin
         value = evaluate(expr, {**params, qx.name: registry().Quantity(x, x_unit)})
         return magnitude_in(value, y_unit)
 
-    for value in qx.values:
-        if value is not None and not math.isinf(value):
-            try:
-                f(value)
-            except ValueError as exc:
-                raise ValueError(f"expr {expr!r}: {exc}") from exc
+    finite = [value for value in qx.values if value is not None and not math.isinf(value)]
+    for value in finite:
+        try:
+            f(value)
+        except ValueError as exc:
+            raise ValueError(f"expr {expr!r}: {exc}") from exc
+    return _faster(f, expr, qx, params, finite, y_unit)
+
+
+def _faster(f, expr: str, qx: Quantity, params: Mapping[str, pint.Quantity], xs: list[float], y_unit: pint.Unit):
+    """The same function evaluated on floats, if it gives f's values at x's landmarks and between them;
+    else f itself (the float form reads a bare number as SI, f as the result's unit)."""
+    x_si = float(registry().Quantity(1, unit(qx.unit)).to_base_units().magnitude)
+    y_si = float(registry().Quantity(1, y_unit).to_base_units().magnitude)
+    try:
+        raw = float_function(expr, params, qx.name)
+
+        def fast(x: float) -> float:
+            return raw(x * x_si) / y_si
+
+        probes = xs + [(a + b) / 2 for a, b in itertools.pairwise(xs)]
+        if all(math.isclose(fast(x), f(x), rel_tol=1e-9, abs_tol=1e-12) for x in probes):
+            return fast
+    except (ValueError, TypeError, ArithmeticError, AttributeError, pint.PintError):
+        pass
     return f
 
 
