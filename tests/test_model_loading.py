@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import pickle
 
 import pytest
 
@@ -232,6 +233,7 @@ def test_named_condition_errors_name_the_field(write_model, extra, field, reason
 def test_function_expressions_evaluate_on_floats_only_where_they_agree_with_units(expr, fast):
     """The float form of a declared function (parsed once, SI floats) replaces the unit-checked one only
     where both give the same values; "5" means 5 cm with units but 5 m on SI floats."""
+    from cpqplan.expressions import FloatFunction
     from cpqplan.model.compiled import _function_of
     from cpqplan.model.quantity import Quantity
     from cpqplan.units import parse_quantity
@@ -241,7 +243,8 @@ def test_function_expressions_evaluate_on_floats_only_where_they_agree_with_unit
     h = Quantity(name="h", landmarks=("mF", "zero", "F"), values=(-30.0, 0.0, 30.0), unit="cm", resolution=0.1)
     params = {"F": parse_quantity("30 cm")}
     f = _function_of(expr, phi, h, params)
-    assert (f.__name__ == "fast") is fast
+    assert isinstance(f, FloatFunction) is fast
+    assert pickle.loads(pickle.dumps(f))(40.0) == f(40.0)  # compiled models go to worker processes
     expected = {"F * sin(phi)": 30 * math.sin(math.radians(40)),
                 "F * cos(phi) - 2 * cm": 30 * math.cos(math.radians(40)) - 2, "5": 5.0}[expr]
     assert f(40.0) == pytest.approx(expected, rel=1e-12)

@@ -4,6 +4,7 @@ where its own statics thresholds say, and ``experiment agreement`` sets it besid
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -93,3 +94,35 @@ def test_agreement_cli_rejects_a_file_that_is_not_an_envelope(tmp_path):
         assert "envelope" in result.output
     assert runner.invoke(app, ["experiment", "agreement", "--margin", "-1", "--out", str(out)]).exit_code == 2
     assert not out.exists()
+
+
+def test_the_executor_derives_the_com_terms_the_robot_does_not_measure():
+    """The statics quantities are functions and sums of measured ones; the abstraction fills them in with
+    the model's own expressions, the heading-dependent term by the rule whose heading holds."""
+    from cpqplan.execute.abstraction import Abstraction
+
+    model = cpqplan.load_problem(STATICS).model
+    com = {"ka", "ke", "kk", "comy", "kax", "kex", "kx", "comx"}
+    measured = {q.name: 0.0 for q in model.quantities if q.name not in com}
+    theta, length, lead, height = 20.0, 60.0, 3.36, 2.26
+    s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
+    pos = {"theta_b": theta, "sby": -length * s, "sbx": -length * c, "pos_by": 3.0, "pos_bx": 40.0}
+    a = length / 2 + lead
+    for hd, sign in ((0.0, 1), (180.0, -1)):
+        obs = Abstraction(model).complete({**measured, **pos, "hd": hd})
+        assert obs["ka"] == pytest.approx(a * s)
+        assert obs["ke"] == pytest.approx(-height * s * s / c)
+        assert obs["comy"] == pytest.approx(3.0 + a * s - height * s * s / c)
+        assert obs["kex"] == pytest.approx(-sign * height * s)
+        assert obs["comx"] == pytest.approx(40.0 + a * c - sign * height * s)
+    del measured["v"]  # nothing defines the speed from the rest
+    with pytest.raises(ValueError, match="does not measure v,"):
+        Abstraction(model).complete({**measured, **pos})
+
+
+@pytest.mark.slow
+def test_a_statics_model_plan_executes_and_climbs():
+    from cpqplan.climb import climb
+
+    report = climb("15", model=STATICS)
+    assert report.approach.startswith("Approach 1") and report.success

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 import pint
 import simpleeval
 
-from .units import looks_like_quantity, parse_quantity, registry
+from .units import looks_like_quantity, magnitude_in, parse_quantity, registry
 
 FUNCTIONS = {
     "sqrt": lambda x: x ** 0.5,
@@ -89,31 +89,53 @@ def evaluate(expression: str | float | int, parameters: Mapping[str, pint.Quanti
     return value
 
 
+
 def _si(value: pint.Quantity | float) -> float:
     return float(value.to_base_units().magnitude) if isinstance(value, pint.Quantity) else float(value)
 
 
-def float_function(expression: str, parameters: Mapping[str, pint.Quantity], variable: str):
-    """``expression`` as a plain float function of ``variable``, everything in SI base units.
+class UnitFunction:
+    """``expression`` as a function of one variable: x in ``x_unit`` to the result in ``y_unit``, with units
+    checked on every call (a class, not a closure, so compiled models pickle for worker processes)."""
 
-    Parsed once and evaluated without pint: a function's envelope samples it thousands of times
-    (``evaluate`` with units costs ~0.2 ms a call). Callers check it against ``evaluate``, because a
-    bare number means "in the result's unit" there but "in SI" here."""
-    names = {name: _si(value) for name, value in parameters.items()}
+    def __init__(self, expression: str, parameters: Mapping[str, pint.Quantity], variable: str,
+                 x_unit: pint.Unit, y_unit: pint.Unit) -> None:
+        self.expression, self.parameters, self.variable = expression, dict(parameters), variable
+        self.x_unit, self.y_unit = x_unit, y_unit
 
-    def resolve(node):
-        name = node.id
-        if name in names:
-            return names[name]
-        if name in CONSTANTS:
-            return CONSTANTS[name]
-        return _si(registry().Quantity(1, name))
+    def __call__(self, x: float) -> float:
+        value = evaluate(self.expression, {**self.parameters, self.variable: registry().Quantity(x, self.x_unit)})
+        return magnitude_in(value, self.y_unit)
 
-    evaluator = simpleeval.SimpleEval(operators=OPERATORS, functions=FUNCTIONS, names=resolve)
-    tree = evaluator.parse(str(expression).strip())
 
-    def f(x: float) -> float:
-        names[variable] = x
-        return float(evaluator.eval("", previously_parsed=tree))
+class FloatFunction:
+    """The same function on plain floats: parsed once, every name in SI base units, x and the result
+    scaled from and to their units. A function's envelope samples it thousands of times (a call of
+    ``UnitFunction`` costs ~0.2 ms). A bare number means "in the result's unit" to ``UnitFunction`` but
+    "in SI" here, so callers use it only where the two agree."""
 
-    return f
+    def __init__(self, expression: str, parameters: Mapping[str, pint.Quantity], variable: str,
+                 x_unit: pint.Unit, y_unit: pint.Unit) -> None:
+        self.expression, self.variable = str(expression).strip(), variable
+        self.names = {name: _si(value) for name, value in parameters.items()}
+        self.x_scale = _si(registry().Quantity(1, x_unit))
+        self.y_scale = _si(registry().Quantity(1, y_unit))
+        self._parsed: tuple[simpleeval.SimpleEval, ast.AST] | None = None
+
+    def __getstate__(self) -> dict:
+        return {**self.__dict__, "_parsed": None}
+
+    def _resolve(self, node):
+        if node.id in self.names:
+            return self.names[node.id]
+        if node.id in CONSTANTS:
+            return CONSTANTS[node.id]
+        return _si(registry().Quantity(1, node.id))
+
+    def __call__(self, x: float) -> float:
+        if self._parsed is None:
+            evaluator = simpleeval.SimpleEval(operators=OPERATORS, functions=FUNCTIONS, names=self._resolve)
+            self._parsed = (evaluator, evaluator.parse(self.expression))
+        evaluator, tree = self._parsed
+        self.names[self.variable] = x * self.x_scale
+        return float(evaluator.eval("", previously_parsed=tree)) / self.y_scale

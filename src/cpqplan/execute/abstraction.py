@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 
 from ..model.compiled import CompiledModel, compile_model
 from ..model.quantity import Quantity
+from .derived import Derived
 
 State = tuple[tuple[int, int], ...]
 
@@ -136,6 +137,7 @@ class Abstraction:
     rounded: dict[str, float] = field(default_factory=dict)  # height quantity -> radius of its rounded end (cm)
     pitch: str = "theta_b"
     _rates: dict[str, RateEstimator] = field(default_factory=dict, repr=False)
+    _derived: Derived | None = field(default=None, repr=False)
     rates: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -158,6 +160,14 @@ class Abstraction:
         if q % 2 == 0:
             return lms[q // 2]
         return (lms[q // 2] + lms[q // 2 + 1]) / 2
+
+    def complete(self, obs: Mapping[str, float]) -> dict[str, float]:
+        """``obs`` with values for the model's quantities the robot does not measure (``derived``); the first
+        call fixes which names are measured."""
+        if self._derived is None:
+            self._derived = Derived(self.model, set(obs))
+        return self._derived.fill(obs, lambda name, value: (
+            self.magnitude(name, value), direction(self.rates.get(name, 0.0), self.rate_bands[name])))
 
     def reset(self) -> None:
         for est in self._rates.values():

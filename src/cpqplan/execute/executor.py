@@ -177,7 +177,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
     t = 0.0
     step = 0
     while True:
-        obs = observe(model, data, params)
+        obs = abstraction.complete(observe(model, data, params))
         vz = float(data.sensordata[vel_adr + 2])
         state = abstraction(t, obs)
         mags = tuple(m for m, _ in state)

@@ -14,7 +14,7 @@ from typing import Any
 import pint
 
 from ..errors import ModelError
-from ..expressions import evaluate, float_function
+from ..expressions import FloatFunction, UnitFunction, evaluate
 from ..semantics.envelope import envelope_forms
 from ..units import magnitude_in, registry, unit
 from . import conditions
@@ -296,47 +296,32 @@ def _compile_constraint(con: Any, quantities: tuple[Quantity, ...], index: Mappi
         xs = [p[0] for p in points]
         if any(b <= a for a, b in itertools.pairwise(xs)):
             raise ValueError("the points' x landmarks must be strictly increasing")
-        envelope = ()
+        envelope, fn = (), None
         if con.expr:
-            envelope = envelope_forms(_function_of(con.expr, qs[0], qs[1], params), qs[0], qs[1], xs[0], xs[-1])
-        return C.Function(text, refs[0], refs[1], points, envelope)
+            fn = _function_of(con.expr, qs[0], qs[1], params)
+            envelope = envelope_forms(fn, qs[0], qs[1], xs[0], xs[-1])
+        return C.Function(text, refs[0], refs[1], points, envelope, fn)
     raise ValueError(f"unsupported constraint kind {con.kind!r}")
 
 
 def _function_of(expr: str, qx: Quantity, qy: Quantity, params: Mapping[str, pint.Quantity]):
-    """``expr`` as a float function from x (in x's unit) to y (in y's unit); checked at x's landmarks."""
-    x_unit, y_unit = unit(qx.unit), unit(qy.unit)
-
-    def f(x: float) -> float:
-        value = evaluate(expr, {**params, qx.name: registry().Quantity(x, x_unit)})
-        return magnitude_in(value, y_unit)
-
+    """``expr`` as a float function from x (in x's unit) to y (in y's unit); checked at x's landmarks. The
+    float form where it gives the unit-checked values at x's landmarks and between them, else the latter."""
+    slow = UnitFunction(expr, params, qx.name, unit(qx.unit), unit(qy.unit))
     finite = [value for value in qx.values if value is not None and not math.isinf(value)]
     for value in finite:
         try:
-            f(value)
+            slow(value)
         except ValueError as exc:
             raise ValueError(f"expr {expr!r}: {exc}") from exc
-    return _faster(f, expr, qx, params, finite, y_unit)
-
-
-def _faster(f, expr: str, qx: Quantity, params: Mapping[str, pint.Quantity], xs: list[float], y_unit: pint.Unit):
-    """The same function evaluated on floats, if it gives f's values at x's landmarks and between them;
-    else f itself (the float form reads a bare number as SI, f as the result's unit)."""
-    x_si = float(registry().Quantity(1, unit(qx.unit)).to_base_units().magnitude)
-    y_si = float(registry().Quantity(1, y_unit).to_base_units().magnitude)
     try:
-        raw = float_function(expr, params, qx.name)
-
-        def fast(x: float) -> float:
-            return raw(x * x_si) / y_si
-
-        probes = xs + [(a + b) / 2 for a, b in itertools.pairwise(xs)]
-        if all(math.isclose(fast(x), f(x), rel_tol=1e-9, abs_tol=1e-12) for x in probes):
+        fast = FloatFunction(expr, params, qx.name, unit(qx.unit), unit(qy.unit))
+        probes = finite + [(a + b) / 2 for a, b in itertools.pairwise(finite)]
+        if all(math.isclose(fast(x), slow(x), rel_tol=1e-9, abs_tol=1e-12) for x in probes):
             return fast
     except (ValueError, TypeError, ArithmeticError, AttributeError, pint.PintError):
         pass
-    return f
+    return slow
 
 
 def _check_dimensions(kind: str, qs: list[Quantity]) -> None:

@@ -6,7 +6,8 @@ predecessor (only in transition rules).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 from .conditions import Condition
 
@@ -111,6 +112,9 @@ class Function(Constraint):
     y: Ref
     points: tuple[tuple[int, int], ...]
     envelope: tuple[tuple[int, tuple[tuple[int, int, int], ...]], ...] = ()  # per x magnitude: a*wx + b*wy <= c
+    # the declared expression as a float function (x in x's unit -> y in y's unit), None without one; the
+    # executor derives unobserved quantities with it (cpqplan.execute.derived)
+    fn: Callable[[float], float] | None = field(default=None, compare=False, repr=False)
 
     def envelope_at(self, q: int) -> tuple[tuple[int, int, int], ...]:
         """The envelope inequalities that hold while x is at magnitude q (none if not declared)."""
