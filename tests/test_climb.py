@@ -8,6 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from cpqplan.climb import climb, height_text
+from cpqplan.shipped import shipped_model
 from cpqplan_cli.app import app
 
 runner = CliRunner()
@@ -30,6 +31,16 @@ def test_a_height_that_is_not_a_length_is_refused(text):
 def test_bad_climb_flags_exit_2_and_write_nothing(args, tmp_path):
     result = runner.invoke(app, ["climb", *args, "--out", str(tmp_path / "out")])
     assert result.exit_code == 2, result.output
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_variant_with_a_quantity_the_robot_cannot_measure_is_a_model_error(tmp_path):
+    variant = tmp_path / "variant.yaml"
+    variant.write_text(f"extends: {shipped_model('negotiator_step')}\nname: my_negotiator\n"
+                       "quantities:\n  payload: {landmarks: [zero: 0, full: 5, inf], unit: kg}\n")
+    result = runner.invoke(app, ["climb", "--model", str(variant), "--qualitative", "--out", str(tmp_path / "out")])
+    assert result.exit_code == 3, result.output
+    assert "variant.yaml" in result.output and "does not measure payload" in result.output
     assert not (tmp_path / "out").exists()
 
 

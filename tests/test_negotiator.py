@@ -12,6 +12,7 @@ import cpqplan
 from cpqplan.domains.negotiator import Thresholds, classify
 from cpqplan.engines.cpsat.solve import check_initial
 from cpqplan.engines.explicit.states import StateSpace
+from cpqplan.errors import ModelError
 from cpqplan.experiments.table2 import CONFIGURATIONS, Configuration, expected, markdown, run_row
 
 MODEL = cpqplan.shipped_model("negotiator_step")
@@ -42,11 +43,16 @@ def test_the_initial_state_is_consistent_and_its_geometry_follows():
     check_initial(problem)  # numeric witnesses exist
 
 
-def test_classify_refuses_other_models():
+def test_classify_reads_variants_and_refuses_other_models(tmp_path):
     plan = cpqplan.plan(cpqplan.load_problem(cpqplan.shipped_model("bathtub"))).plan
-    with pytest.raises(ValueError, match="negotiator_step"):
+    with pytest.raises(ModelError, match=r"not a Negotiator model.*pos_x"):
         classify(plan)
     assert classify(None).approach is None
+    variant = tmp_path / "variant.yaml"  # renamed, with a quantity of its own: still the Negotiator
+    variant.write_text(f"extends: {cpqplan.shipped_model('negotiator_step')}\nname: my_negotiator\n"
+                       "quantities:\n  payload: {landmarks: [zero: 0, full: 5, inf], unit: kg}\n")
+    problem = cpqplan.load_problem(variant, "forward", quantitative=False)
+    assert classify(cpqplan.solve(problem, workers=2, max_horizon=20).plan).label == "Approach 1"
 
 
 @pytest.mark.slow

@@ -11,6 +11,7 @@ import pytest
 import cpqplan
 from cpqplan.domains.negotiator import classify
 from cpqplan.domains.statics import model_limits
+from cpqplan.errors import ModelError
 from cpqplan.experiments import agreement as A
 from cpqplan.experiments import envelope as E
 from cpqplan.experiments.table2 import CONFIGURATIONS, expected, run_row
@@ -116,7 +117,7 @@ def test_the_executor_derives_the_com_terms_the_robot_does_not_measure():
         assert obs["kex"] == pytest.approx(-sign * height * s)
         assert obs["comx"] == pytest.approx(40.0 + a * c - sign * height * s)
     del measured["v"]  # nothing defines the speed from the rest
-    with pytest.raises(ValueError, match="does not measure v,"):
+    with pytest.raises(ModelError, match="does not measure v,"):
         Abstraction(model).complete({**measured, **pos})
 
 

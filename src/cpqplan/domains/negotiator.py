@@ -2,7 +2,8 @@
 
 The classification reads only the plan's states — where the axle, the flipper tip and the base end
 are — never the parameters it was planned with, so it can check that the planner *deduced* the
-approach (docs/models/negotiator.md, "Approaches").
+approach (docs/models/negotiator.md, "Approaches"). It reads any model with the Negotiator's quantities
+and landmarks: both shipped models and a user's variant of them.
 """
 
 from __future__ import annotations
@@ -10,10 +11,9 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from ..errors import ModelError
 from ..model.conditions import Condition
 from ..plan import Plan
-
-MODELS = ("negotiator_step", "negotiator_statics")  # the kinematic model and its statics-aware sibling
 
 # The same region names as the model's conditions, as conditions over one state.
 _AXLE_OVER_TOP = "pos_x > xs"
@@ -52,10 +52,12 @@ def classify(plan: Plan | None) -> Classification:
     if plan is None:
         return Classification(None, False, False, False)
     model = plan.model
-    if model.name not in MODELS:
-        raise ValueError(f"classify reads plans of the {' or '.join(MODELS)} models, not {model.name!r}")
-    conds = {text: model.condition(text) for text in
-             (_AXLE_OVER_TOP, _END_OVER_TOP, _FALL_PREVENTION, _ON_FLIPPERS, _MOVING, _TURNING)}
+    try:
+        conds = {text: model.condition(text) for text in
+                 (_AXLE_OVER_TOP, _END_OVER_TOP, _FALL_PREVENTION, _ON_FLIPPERS, _MOVING, _TURNING)}
+    except ModelError as exc:
+        raise ModelError(f"not a Negotiator model, so its plans have no approach: {exc.reason}",
+                         source=model.source) from exc
 
     def first(text: str) -> int | None:
         return next((i for i in range(len(plan.states)) if _holds(conds[text], plan, i)), None)

@@ -11,7 +11,7 @@ ones. Each tick, before the abstraction, each of them gets the value its definin
 The constraints are taken from the rules whose conditions hold on the quantities already known, in the
 model's order, until none is missing. A quantity that no rule defines this tick (its rules' conditions
 all fail, e.g. a heading-dependent term while the robot turns between headings) keeps its last value. A
-quantity that no constraint could ever define is an error when execution starts, and the error names it.
+quantity that no constraint could ever define is a model error when execution starts, and the error names it.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
+from ..errors import ModelError
 from ..model import constraints as C
 from ..model.compiled import CompiledModel
 from ..model.conditions import Condition
@@ -77,8 +78,9 @@ class Derived:
             reachable |= new
             grew = bool(new)
         if undefined := [self.names[i] for i in self.missing if i not in reachable]:
-            raise ValueError(f"the robot does not measure {', '.join(undefined)}, and no function with an "
-                             "expression, sum or minus of the model defines it from what it measures")
+            raise ModelError(f"the robot does not measure {', '.join(undefined)}, and no function with an "
+                             "expression, sum or minus of the model defines it from what it measures",
+                             source=model.source, field="quantities")
 
     def fill(self, obs: Mapping[str, float], qualitative: Qualitative) -> dict[str, float]:
         """``obs`` with a value (in the model's units) for every quantity of the model."""

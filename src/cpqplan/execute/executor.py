@@ -209,7 +209,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         failure = _failure(obs, state, impacts[n_impacts:], impact_limit, qidx, pos_lms, lateral0, fall_floor, current,
                            abstraction)
         if failure is None and obs[policy.position] > pos_limit:
-            failure = f"overshot ({policy.position} {obs[policy.position]:.1f} > {pos_limit:.1f})"
+            failure = f"overshot ({policy.position} {obs[policy.position]:.2f} > {pos_limit:.2f})"
         if failure is None and progress.update(t, obs, mags) > STUCK_TIME:
             failure = "stuck"
         if failure is None and current < len(policy.actions) and \
