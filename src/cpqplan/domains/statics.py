@@ -107,6 +107,16 @@ class StaticsThresholds:
                 "approach1_up_to": round(self.approach1_up_to, 2), "approach2_up_to": round(self.approach2_up_to, 2)}
 
 
+FLIPPERS_DOWN = -90.0  # deg: the flipper angle the statics model's COM is taken at (docs/models/negotiator-statics.md)
+
+
+def statics_overrides(robot: RobotParams) -> dict[str, str]:
+    """The statics-aware model's COM parameters for ``robot``: the lead ahead of the base centre and the
+    height above the track's bottom line, with the flippers at -90 deg."""
+    lead, up = robot.com_offset(FLIPPERS_DOWN)
+    return {"com_lead": f"{100 * lead:.2f} cm", "com_height": f"{100 * (robot.track_radius + up):.2f} cm"}
+
+
 def com_shifted(robot: RobotParams, shift: float) -> RobotParams:
     """``robot`` with its COM ``shift`` m further forward (the battery moves shift · total / battery mass)."""
     return robot.with_(battery_ahead=robot.battery_ahead + shift * robot.total_mass / robot.battery_mass)

@@ -4,7 +4,8 @@ statics-aware model's answer, and what the simulated robot achieved (docs/experi
 The simulation's outcomes are an envelope's cells (``experiments.envelope``: per approach, whether a
 climb succeeded). Each model plans the free ``forward`` scenario with the robot's parameters: the flipper
 length for both; for the statics-aware model also the COM's lead and height, computed from the robot's
-mass layout (``statics_overrides``), so a robot whose COM is moved gets other landmarks, never another rule.
+mass layout (``Robot.plan_overrides``), so a robot whose COM is moved gets other landmarks, never another
+rule.
 A model's answer agrees with the simulation when the approach it plans climbed in simulation, or when it
 plans nothing and no approach climbed; it is untested when the envelope did not execute its approach
 (``Row.verdict``). Cells within ``margin`` cm of a height where the simulated outcome changes are marked as
@@ -25,9 +26,7 @@ from typing import Any
 
 from ..domains.negotiator import classify
 from ..jobs import make_executor
-from ..model.loader import load_model
 from ..model.problem import load_problem
-from ..robot import RobotParams
 from ..shipped import shipped_model
 from ..solve import solve
 from .envelope import ROBOTS, Cell, Robot
@@ -35,14 +34,6 @@ from .envelope import ROBOTS, Cell, Robot
 MODELS = {"kinematic": "negotiator_step", "statics": "negotiator_statics"}
 VERDICTS = ("agrees", "disagrees", "untested")
 MARGIN = 2.0  # cm: how close to a simulated boundary a cell counts as "near" it
-FLIPPERS_DOWN = -90.0  # deg: the flipper angle the statics model's COM is taken at (docs/models/negotiator-statics.md)
-
-
-def statics_overrides(robot: RobotParams) -> dict[str, str]:
-    """The statics-aware model's COM parameters for ``robot``: the lead ahead of the base centre and the
-    height above the track's bottom line, with the flippers at -90 deg."""
-    lead, up = robot.com_offset(FLIPPERS_DOWN)
-    return {"com_lead": f"{100 * lead:.2f} cm", "com_height": f"{100 * (robot.track_radius + up):.2f} cm"}
 
 
 @dataclass
@@ -98,10 +89,7 @@ class Row:
 def answer(which: str, robot: Robot, height: float, *, max_horizon: int = 40) -> Answer:
     """What the ``which`` model plans for ``robot`` at ``height`` cm (forward start, shortest then fewest actions)."""
     path = shipped_model(MODELS[which])
-    overrides = {"h_step": f"{height:g} cm", **robot.overrides()}
-    if which == "statics":
-        overrides.update(statics_overrides(robot.params(load_model(path, overrides))))
-    problem = load_problem(path, "forward", overrides=overrides)
+    problem = load_problem(path, "forward", overrides={"h_step": f"{height:g} cm", **robot.plan_overrides(path)})
     result = solve(problem, engine="cpsat", workers=1, min_actions=True, max_horizon=max_horizon)
     found = classify(result.plan)
     return Answer(found.approach, found.label, result.plan.length if result.plan else None, result.status.value,

@@ -5,7 +5,8 @@ A plan of a given approach comes from the planner with the model's path-constrai
 (``forward_approach1``: never turning, so the front goes first; ``forward_approach2``: the base end over the
 top before the axle reaches the edge); nothing is written by hand. Robots are variants of the default one:
 another flipper length (a model override, so the planner sees it too) or the centre of mass moved along the
-base (the kinematic model cannot see it, so those robots share the default geometry's plans).
+base (the kinematic model cannot see it, so those robots share the default geometry's plans; the
+statics-aware model sees it, so there each robot is planned with its own COM).
 
 One job plans one (geometry, approach, height) and executes the plan on every robot of that geometry; jobs
 go through `cpqplan.jobs`. The executor's skills and the budget are frozen before a run: the output records
@@ -15,6 +16,7 @@ the source commit and the budget.
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import itertools
 import json
@@ -26,9 +28,11 @@ from typing import Any
 
 from ..climb import plan_climb
 from ..domains.negotiator import classify
-from ..domains.statics import StaticsThresholds, com_shifted
+from ..domains.statics import StaticsThresholds, com_shifted, statics_overrides
 from ..jobs import make_executor
+from ..model.loader import load_model
 from ..robot import RobotParams
+from ..shipped import shipped_model
 from .learning import commit
 
 APPROACHES = (1, 2)
@@ -55,6 +59,24 @@ class Robot:
     def params(self, model: Any) -> RobotParams:
         base = RobotParams.from_model(model)
         return com_shifted(base, self.com_shift) if self.com_shift else base
+
+    def plan_overrides(self, model: str | Path) -> dict[str, str]:
+        """The parameters a plan for this robot sets in ``model``: the flipper length, and where the model
+        declares the COM (the statics-aware one) the COM's lead and height from this robot's mass layout."""
+        overrides = self.overrides()
+        if com_aware(model):
+            overrides.update(statics_overrides(self.params(load_model(model, overrides))))
+        return overrides
+
+    def plan_group(self, model: str | Path) -> str:
+        """Robots of one group share a plan: one geometry, unless the model sees the COM too."""
+        return self.name if com_aware(model) else self.geometry
+
+
+@functools.cache
+def com_aware(model: str | Path) -> bool:
+    """Does ``model`` declare the COM's position (com_lead), so each robot's COM changes its plans?"""
+    return "com_lead" in load_model(model).parameters
 
 
 ROBOTS = (Robot("default"), Robot("flipper 45 cm", f_length=45.0), Robot("COM +5 cm", com_shift=0.05),
@@ -86,10 +108,11 @@ def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
     """Plan one (geometry, approach, height) and try it on each robot of that geometry."""
     from ..learn import learn
 
-    geometry, approach, height = key
-    robots = [r for r in context["robots"] if r.geometry == geometry]
-    report = plan_climb(f"{height:g}", start=SCENARIO[approach], model=context["model"],
-                        max_horizon=context["max_horizon"], overrides=robots[0].overrides())
+    group, approach, height = key
+    model = context["model"]
+    robots = [r for r in context["robots"] if r.plan_group(model) == group]
+    report = plan_climb(f"{height:g}", start=SCENARIO[approach], model=model, max_horizon=context["max_horizon"],
+                        overrides=robots[0].plan_overrides(model))
     problem, plan, refinement, values = report.problem, report.plan, report.refinement, report.refined_values
     seconds = report.plan_seconds
     found = classify(plan).approach
@@ -118,6 +141,10 @@ def _kinematic_limit(t: StaticsThresholds, approach: int) -> float:
     return t.kinematic.approach1_up_to if approach == 1 else t.kinematic.approach2_up_to
 
 
+def _path(model: str | Path | None) -> Path:
+    return Path(model) if model is not None else shipped_model("negotiator_step")
+
+
 def coarse_grid(start: float = 5.0, stop: float = 100.0, step: float = 5.0) -> list[float]:
     return [round(start + i * step, 6) for i in range(int((stop - start) / step + 1e-9) + 1)]
 
@@ -134,10 +161,10 @@ def boundaries(cells: Sequence[Cell]) -> dict[tuple[str, int], list[tuple[float,
     return out
 
 
-def refinement_heights(cells: Sequence[Cell], robots: Sequence[Robot], fine: float = 1.0
-                       ) -> dict[tuple[str, int], list[float]]:
-    """Per (geometry, approach): the heights ``fine`` apart strictly between each boundary pair not yet run."""
-    geometry = {r.name: r.geometry for r in robots}
+def refinement_heights(cells: Sequence[Cell], robots: Sequence[Robot], fine: float = 1.0,
+                       model: str | Path | None = None) -> dict[tuple[str, int], list[float]]:
+    """Per (plan group, approach): the heights ``fine`` apart strictly between each boundary pair not yet run."""
+    geometry = {r.name: r.plan_group(_path(model)) for r in robots}
     done = {(geometry[c.robot], c.approach, c.height) for c in cells}
     out: dict[tuple[str, int], set[float]] = {}
     for (robot, approach), pairs in boundaries(cells).items():
@@ -156,9 +183,10 @@ def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approache
         scheduler: str | None = None, on_cell: Callable[[Cell], None] | None = None) -> list[Cell]:
     """The envelope over ``heights`` (then, with ``refine_boundaries``, ``fine`` cm steps between each pair of
     grid heights where the outcome changes); cells sorted by robot, approach and height."""
-    context = {"robots": list(robots), "model": model, "max_horizon": max_horizon, "max_time": max_time,
+    path = _path(model)
+    context = {"robots": list(robots), "model": path, "max_horizon": max_horizon, "max_time": max_time,
                "budget": budget}
-    geometries = list(dict.fromkeys(r.geometry for r in robots))
+    groups = list(dict.fromkeys(r.plan_group(path) for r in robots))
     cells: list[Cell] = []
     with make_executor(executor, workers=workers, scheduler=scheduler, context=context) as ex:
         def sweep(keys: list[tuple[str, int, float]]) -> None:
@@ -168,9 +196,9 @@ def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approache
                     for c in group:
                         on_cell(c)
 
-        sweep([(g, a, h) for g in geometries for a in approaches for h in heights])
+        sweep([(g, a, h) for g in groups for a in approaches for h in heights])
         if refine_boundaries:
-            extra = refinement_heights(cells, robots, fine)
+            extra = refinement_heights(cells, robots, fine, path)
             sweep([(g, a, h) for (g, a), hs in extra.items() for h in hs])
     order = {r.name: i for i, r in enumerate(robots)}
     return sorted(cells, key=lambda c: (order[c.robot], c.approach, c.height))
