@@ -8,7 +8,7 @@ another flipper length (a model override, so the planner sees it too) or the cen
 base (the kinematic model cannot see it, so those robots share the default geometry's plans; the
 statics-aware model sees it, so there each robot is planned with its own COM).
 
-One job plans one (geometry, approach, height) and executes the plan on every robot of that geometry; jobs
+One job plans one (plan group, approach, height) and executes the plan on every robot of that group; jobs
 go through `cpqplan.jobs`. The executor's skills and the budget are frozen before a run: the output records
 the source commit and the budget.
 """
@@ -105,7 +105,7 @@ class Cell:
 
 
 def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
-    """Plan one (geometry, approach, height) and try it on each robot of that geometry."""
+    """Plan one (plan group, approach, height) and try it on each robot of that group."""
     from ..learn import learn
 
     group, approach, height = key
