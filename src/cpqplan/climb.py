@@ -17,7 +17,7 @@ from .domains.negotiator import classify
 from .execute import Rollout, execute
 from .model.problem import Problem, load_problem
 from .refine import Refinement, optimal_values, refine_or_reason
-from .shipped import shipped_model
+from .shipped import negotiator_model
 from .solve import solve
 from .status import Status
 from .units import looks_like_quantity, parse_quantity
@@ -81,7 +81,7 @@ def plan_climb(step_height: str, *, start: str = "forward", quantitative: bool =
     """Plan and refine the climb of a step of ``step_height`` (``height_text``), without executing it.
     ``start`` is the model's scenario; ``overrides`` sets other parameters (e.g. ``f_length``). One CP-SAT
     worker by default: the same call then returns the same plan every time."""
-    path = Path(model) if model is not None else shipped_model("negotiator_step")
+    path = negotiator_model(model)
     height = height_text(step_height)
     problem = load_problem(path, start, overrides={**(overrides or {}), "h_step": height},
                            quantitative=quantitative)

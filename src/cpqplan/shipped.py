@@ -25,6 +25,11 @@ def shipped_model(name: str) -> Path:
     return models[name]
 
 
+def negotiator_model(model: str | Path | None = None) -> Path:
+    """``model`` (a variant of the Negotiator model) as a path; None is the shipped kinematic model."""
+    return Path(model) if model is not None else shipped_model("negotiator_step")
+
+
 def resolve_model(ref: str) -> tuple[Path, str]:
     """A model argument (a file path, or a shipped model's name) as (path, name for messages)."""
     path = Path(ref)

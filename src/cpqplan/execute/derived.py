@@ -65,7 +65,6 @@ class Derived:
     """Fills in a model's unmeasured quantities, tick after tick, given the names the robot measures."""
 
     def __init__(self, model: CompiledModel, measured: set[str]) -> None:
-        self.model = model
         self.names = [q.name for q in model.quantities]
         self.scales = [_scale(q.unit) for q in model.quantities]
         self.missing = [i for i, name in enumerate(self.names) if name not in measured]

@@ -32,7 +32,7 @@ from ..domains.statics import StaticsThresholds, com_shifted, statics_overrides
 from ..jobs import make_executor
 from ..model.loader import load_model
 from ..robot import RobotParams
-from ..shipped import shipped_model
+from ..shipped import negotiator_model
 from .learning import commit
 
 APPROACHES = (1, 2)
@@ -141,9 +141,6 @@ def _kinematic_limit(t: StaticsThresholds, approach: int) -> float:
     return t.kinematic.approach1_up_to if approach == 1 else t.kinematic.approach2_up_to
 
 
-def _path(model: str | Path | None) -> Path:
-    return Path(model) if model is not None else shipped_model("negotiator_step")
-
 
 def coarse_grid(start: float = 5.0, stop: float = 100.0, step: float = 5.0) -> list[float]:
     return [round(start + i * step, 6) for i in range(int((stop - start) / step + 1e-9) + 1)]
@@ -164,7 +161,7 @@ def boundaries(cells: Sequence[Cell]) -> dict[tuple[str, int], list[tuple[float,
 def refinement_heights(cells: Sequence[Cell], robots: Sequence[Robot], fine: float = 1.0,
                        model: str | Path | None = None) -> dict[tuple[str, int], list[float]]:
     """Per (plan group, approach): the heights ``fine`` apart strictly between each boundary pair not yet run."""
-    geometry = {r.name: r.plan_group(_path(model)) for r in robots}
+    geometry = {r.name: r.plan_group(negotiator_model(model)) for r in robots}
     done = {(geometry[c.robot], c.approach, c.height) for c in cells}
     out: dict[tuple[str, int], set[float]] = {}
     for (robot, approach), pairs in boundaries(cells).items():
@@ -183,7 +180,7 @@ def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approache
         scheduler: str | None = None, on_cell: Callable[[Cell], None] | None = None) -> list[Cell]:
     """The envelope over ``heights`` (then, with ``refine_boundaries``, ``fine`` cm steps between each pair of
     grid heights where the outcome changes); cells sorted by robot, approach and height."""
-    path = _path(model)
+    path = negotiator_model(model)
     context = {"robots": list(robots), "model": path, "max_horizon": max_horizon, "max_time": max_time,
                "budget": budget}
     groups = list(dict.fromkeys(r.plan_group(path) for r in robots))

@@ -18,7 +18,7 @@ from typing import Any
 from ..domains.negotiator import Thresholds, classify
 from ..jobs import make_executor
 from ..model.problem import load_problem
-from ..shipped import shipped_model
+from ..shipped import negotiator_model
 from ..solve import solve
 from ..validate import validate_plan
 
@@ -71,7 +71,7 @@ def grid(start: float, stop: float, step: float, geometry: Geometry, *, either_s
 
 def plan_height(height: float, geometry: Geometry, *, model: str | Path | None = None, workers: int = 1,
                 max_horizon: int = 40) -> HeightRow:
-    path = Path(model) if model is not None else shipped_model("negotiator_step")
+    path = negotiator_model(model)
     problem = load_problem(path, "forward", overrides=geometry.overrides(height))
     began = time.perf_counter()
     result = solve(problem, engine="cpsat", workers=workers, max_horizon=max_horizon)

@@ -16,7 +16,7 @@ from typing import Any
 from ..domains.negotiator import Classification, classify
 from ..model.problem import load_problem
 from ..plan import Plan
-from ..shipped import shipped_model
+from ..shipped import negotiator_model
 from ..solve import solve
 from ..validate import validate_plan
 
@@ -88,7 +88,7 @@ def run_row(config: Configuration, *, model: str | Path | None = None, workers: 
     One worker by default: CP-SAT is then deterministic, so ties between equally cheap plans are broken
     the same way on every run. In the qualitative reverse row some tied plans rest the flipper tip on
     the top under a raised front, a fall-prevention state that qualitatively serves no purpose."""
-    path = Path(model) if model is not None else shipped_model("negotiator_step")
+    path = negotiator_model(model)
     overrides = {"h_step": config.step_height} if config.step_height else {}
     problem = load_problem(path, config.start, overrides=overrides, quantitative=config.quantitative)
     began = time.perf_counter()

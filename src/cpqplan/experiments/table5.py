@@ -20,7 +20,7 @@ from typing import Any, Literal
 from ..domains.negotiator import Thresholds, classify
 from ..model.loader import load_spec
 from ..model.problem import Problem, build_problem, load_problem, select_scenario
-from ..shipped import shipped_model
+from ..shipped import negotiator_model
 from ..solve import solve
 from ..validate import validate_plan
 
@@ -104,7 +104,7 @@ class Table5:
 
 def approach2_height(model: str | Path | None = None) -> str:
     """An Approach 2 step height for the model's robot: halfway between the two derived thresholds."""
-    params = load_problem(_path(model), "forward").model.parameters
+    params = load_problem(negotiator_model(model), "forward").model.parameters
     cm = {k: params[k].to("cm").magnitude for k in ("f_length", "b_length", "drop")}
     t = Thresholds.of(cm["f_length"], cm["b_length"], cm["drop"])
     return f"{round((t.approach1_up_to + t.approach2_up_to) / 2)} cm"
@@ -123,7 +123,7 @@ def reference_goal(model: str | Path | None = None, *, workers: int = 1) -> dict
     if result.plan is None:
         raise RuntimeError(f"no reference plan for Table 5's goal values: {result.status} {result.reason}")
     final, model_ = result.plan.states[-1], problem.model
-    scenario_goal = select_scenario(load_spec(_path(model)), "forward").goal
+    scenario_goal = select_scenario(load_spec(negotiator_model(model)), "forward").goal
     return {**{x: scenario_goal[x] for x in BASE_GOAL},
             **{x: model_.quantity(x).label(final[model_.index[x]][0]) for x in EXTRA_GOAL}}
 
@@ -131,7 +131,7 @@ def reference_goal(model: str | Path | None = None, *, workers: int = 1) -> dict
 def problem_for(row: Row, quantitative: bool, goal_values: dict[str, str], model: str | Path | None = None
                 ) -> Problem:
     """The forward start with the row's goal variables only (the scenario's goal values for v, pos_x)."""
-    path = _path(model)
+    path = negotiator_model(model)
     base = load_problem(path, "forward", overrides={"h_step": row.step_height}, quantitative=quantitative)
     scenario = select_scenario(load_spec(path), "forward")
     goal = {x: goal_values.get(x, scenario.goal.get(x, "*")) for x in row.goal}
@@ -221,6 +221,3 @@ def markdown(table: Table5) -> str:
     lines += ["", f"CP-SAT total: {cp_total:.1f} s over {sum(c.engine == 'cpsat' for c in table.cells)} cells."]
     return "\n".join(lines) + "\n"
 
-
-def _path(model: str | Path | None) -> Path:
-    return Path(model) if model is not None else shipped_model("negotiator_step")
