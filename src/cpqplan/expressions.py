@@ -14,7 +14,7 @@ from collections.abc import Mapping
 import pint
 import simpleeval
 
-from .units import looks_like_quantity, magnitude_in, parse_quantity, registry
+from .units import looks_like_quantity, magnitude_in, parse_quantity, registry, si_factor
 
 FUNCTIONS = {
     "sqrt": lambda x: x ** 0.5,
@@ -89,7 +89,6 @@ def evaluate(expression: str | float | int, parameters: Mapping[str, pint.Quanti
     return value
 
 
-
 def _si(value: pint.Quantity | float) -> float:
     return float(value.to_base_units().magnitude) if isinstance(value, pint.Quantity) else float(value)
 
@@ -118,8 +117,7 @@ class FloatFunction:
                  x_unit: pint.Unit, y_unit: pint.Unit) -> None:
         self.expression, self.variable = str(expression).strip(), variable
         self.names = {name: _si(value) for name, value in parameters.items()}
-        self.x_scale = _si(registry().Quantity(1, x_unit))
-        self.y_scale = _si(registry().Quantity(1, y_unit))
+        self.x_scale, self.y_scale = si_factor(x_unit), si_factor(y_unit)
         self._parsed: tuple[simpleeval.SimpleEval, ast.AST] | None = None
 
     def __getstate__(self) -> dict:

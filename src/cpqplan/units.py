@@ -26,6 +26,11 @@ def unit(name: str) -> pint.Unit:
         raise ValueError(f"unknown unit {name!r}") from exc
 
 
+def si_factor(target: pint.Unit) -> float:
+    """The SI base-unit value of one ``target`` (0.01 for cm, pi/180 for deg)."""
+    return float(registry().Quantity(1, target).to_base_units().magnitude)
+
+
 def looks_like_quantity(text: str) -> bool:
     """True for a plain number with an optional unit, such as ``20cm`` or ``0.2 m``."""
     return bool(_NUMBER_WITH_UNIT.match(text))

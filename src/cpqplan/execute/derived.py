@@ -24,7 +24,7 @@ from ..errors import ModelError
 from ..model import constraints as C
 from ..model.compiled import CompiledModel
 from ..model.conditions import Condition
-from ..units import registry, unit
+from ..units import si_factor, unit
 
 Qualitative = Callable[[str, float], tuple[int, int]]  # (name, value) -> (magnitude, direction)
 
@@ -44,7 +44,7 @@ def _derivations(model: CompiledModel) -> list[Derivation]:
             match con:
                 case C.Function(x=(0, x), y=(0, y), fn=fn) if fn is not None:
                     qx, qy = model.quantities[x], model.quantities[y]
-                    sx, sy = _scale(qx.unit), _scale(qy.unit)
+                    sx, sy = si_factor(unit(qx.unit)), si_factor(unit(qy.unit))
                     out.append(Derivation(y, (x,), rule.when, lambda v, f=fn, sx=sx, sy=sy: f(v[0] / sx) * sy))
                 case C.Sum(x=(0, x), y=(0, y), z=(0, z)):
                     out += [Derivation(z, (x, y), rule.when, lambda v: v[0] + v[1]),
@@ -56,17 +56,12 @@ def _derivations(model: CompiledModel) -> list[Derivation]:
     return out
 
 
-def _scale(unit_name: str) -> float:
-    """SI value of one of ``unit_name`` (derivations compute in SI, so a sum may mix cm and m)."""
-    return float(registry().Quantity(1, unit(unit_name)).to_base_units().magnitude)
-
-
 class Derived:
     """Fills in a model's unmeasured quantities, tick after tick, given the names the robot measures."""
 
     def __init__(self, model: CompiledModel, measured: set[str]) -> None:
         self.names = [q.name for q in model.quantities]
-        self.scales = [_scale(q.unit) for q in model.quantities]
+        self.scales = [si_factor(unit(q.unit)) for q in model.quantities]  # SI inside: a sum may mix cm and m
         self.missing = [i for i, name in enumerate(self.names) if name not in measured]
         self.derivations = [d for d in _derivations(model) if d.target in self.missing]
         self.last: dict[int, float] = {}
@@ -84,6 +79,8 @@ class Derived:
     def fill(self, obs: Mapping[str, float], qualitative: Qualitative) -> dict[str, float]:
         """``obs`` with a value (in the model's units) for every quantity of the model."""
         out = dict(obs)
+        if not self.missing:  # the robot measures them all (the kinematic model): nothing to do each tick
+            return out
         known = {i: obs[name] * self.scales[i] for i, name in enumerate(self.names) if name in obs}
 
         def get(step: int, q: int) -> tuple[int, int]:
