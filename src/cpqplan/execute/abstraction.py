@@ -44,6 +44,7 @@ HEADING_BAND = 2.0  # deg
 SPEED_BAND = 0.5  # cm/s
 RATE_FACTOR = 3.0  # rate dead band = RATE_FACTOR * band per second (lengths: 0.9 cm/s)
 WINDOW = 0.1  # s, finite-difference window for directions
+DERIVED_BAND = 1e-6  # in the quantity's unit: a quantity computed from snapped inputs (derived.py) is exact
 
 
 def default_band(qty: Quantity) -> float:
@@ -166,8 +167,21 @@ class Abstraction:
         call fixes which names are measured."""
         if self._derived is None:
             self._derived = Derived(self.model, set(obs))
+            for name in self._derived.derived_names:  # exact values of snapped inputs (derived.py)
+                self.bands[name] = min(self.bands[name], DERIVED_BAND)
+        tilt = self._tilt(obs)
+
+        def snap(name: str, value: float) -> float:  # the landmark's value where the value reads at one
+            q = self.magnitude(name, value, self.rounded.get(name, 0.0) * tilt)
+            return self.landmarks[name][q // 2] if q % 2 == 0 and math.isfinite(self.landmarks[name][q // 2]) \
+                else value
+
         return self._derived.fill(obs, lambda name, value: (
-            self.magnitude(name, value), direction(self.rates.get(name, 0.0), self.rate_bands[name])))
+            self.magnitude(name, value), direction(self.rates.get(name, 0.0), self.rate_bands[name])), snap)
+
+    def _tilt(self, obs: Mapping[str, float]) -> float:
+        """1 - cos(pitch): how far a rounded end's reading sits above its contact, per cm of radius."""
+        return 1.0 - math.cos(math.radians(obs.get(self.pitch, 0.0)))
 
     def reset(self) -> None:
         for est in self._rates.values():
@@ -177,7 +191,7 @@ class Abstraction:
     def __call__(self, t: float, obs: Mapping[str, float]) -> State:
         """The qualitative state of ``obs`` at time ``t`` (updates the rate estimates: call once per tick)."""
         out = []
-        tilt = 1.0 - math.cos(math.radians(obs.get(self.pitch, 0.0)))
+        tilt = self._tilt(obs)
         for q in self.model.quantities:
             value = obs[q.name]
             rate = self._rates[q.name].update(t, value)

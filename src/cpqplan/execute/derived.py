@@ -9,9 +9,15 @@ ones. Each tick, before the abstraction, each of them gets the value its definin
 - ``-x`` for a minus.
 
 The constraints are taken from the rules whose conditions hold on the quantities already known, in the
-model's order, until none is missing. A quantity that no rule defines this tick (its rules' conditions
-all fail, e.g. a heading-dependent term while the robot turns between headings) keeps its last value. A
-quantity that no constraint could ever define is a model error when execution starts, and the error names it.
+model's order, until none is missing. They read the measured quantities as the abstraction sees them: a value
+within its band of a landmark counts as the landmark's value (``snap``). So a derived term is exactly at its
+landmark where the plan's correspondences put it (ke = 0 while the pitch reads zero) and strictly inside an
+interval where they do (ke < 0 at any pitch that reads positive, though only 0.7 mm at 10 deg): the abstraction
+then reads derived quantities with a hair's band, not a sensor's.
+
+A quantity that no rule defines this tick (its rules' conditions all fail, e.g. a heading-dependent term while
+the robot turns between headings) keeps its last value. A quantity that no constraint could ever define is a
+model error when execution starts, and the error names it.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from ..model.conditions import Condition
 from ..units import si_factor, unit
 
 Qualitative = Callable[[str, float], tuple[int, int]]  # (name, value) -> (magnitude, direction)
+Snap = Callable[[str, float], float]  # (name, value) -> the landmark's value if the value reads at one, else the value
 
 
 @dataclass(frozen=True)
@@ -76,12 +83,18 @@ class Derived:
                              "expression, sum or minus of the model defines it from what it measures",
                              source=model.source, field="quantities")
 
-    def fill(self, obs: Mapping[str, float], qualitative: Qualitative) -> dict[str, float]:
-        """``obs`` with a value (in the model's units) for every quantity of the model."""
+    @property
+    def derived_names(self) -> list[str]:
+        return [self.names[i] for i in self.missing]
+
+    def fill(self, obs: Mapping[str, float], qualitative: Qualitative, snap: Snap | None = None) -> dict[str, float]:
+        """``obs`` with a value (in the model's units) for every quantity of the model, computed from the
+        measured values as ``snap`` reads them."""
         out = dict(obs)
         if not self.missing:  # the robot measures them all (the kinematic model): nothing to do each tick
             return out
-        known = {i: obs[name] * self.scales[i] for i, name in enumerate(self.names) if name in obs}
+        read = snap or (lambda name, value: value)
+        known = {i: read(name, obs[name]) * self.scales[i] for i, name in enumerate(self.names) if name in obs}
 
         def get(step: int, q: int) -> tuple[int, int]:
             if q not in known:

@@ -71,7 +71,9 @@ class _TargetWatch:
     When the plan's numbers are off (the witnesses satisfy the model's piecewise-linear envelope of sin/cos, not
     the true geometry) a held set-point can leave a target short for good: e.g. a flipper held at the witness
     angle keeps the front 4 cm above the height the plan expects. Then the executor *anticipates* the next action:
-    it ramps the flipper towards the next action's set-point (``ANTICIPATE_RATE``) until the action ends.
+    it ramps the flipper towards the next action's set-point (``ANTICIPATE_RATE``) until the action ends; when that
+    set-point does not go on in the action's own flipper direction, it ramps on to the far end of the action's
+    planned theta_f interval instead (a flipper pressing the front up until the COM passes the support).
     """
 
     def __init__(self) -> None:
@@ -227,17 +229,17 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
             reason = "segments over"
             break
         # --- advance through the plan
-        while current < len(policy.actions) - 1 and _over(policy.actions[current], state, t - action_started):
+        while current < len(policy.actions) - 1 and _over(policy.actions[current], state, obs, t - action_started):
             current += 1
             action_started = t
             switches.append((policy.actions[current].number, t))
         act = policy.actions[current]
-        pending = unmet(act.targets, state)
+        pending = unmet(act.targets, state, obs)
         stalled = watch.update(t, current, pending, obs, abstraction) if pending else 0.0
         if anticipated is not None and anticipated[0] != current:
             anticipated = None
-        if (anticipated is not None or stalled > STALL_TIME) and current + 1 < len(policy.actions):
-            goal_f = policy.actions[current + 1].flipper
+        if anticipated is not None or stalled > STALL_TIME:
+            goal_f = _anticipated_flipper(policy, current)
             now = act.flipper if anticipated is None else anticipated[1]
             step_f = ANTICIPATE_RATE * tick
             anticipated = (current, now + max(-step_f, min(step_f, goal_f - now)))
@@ -269,9 +271,20 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         references=ref, last_action=policy.actions[current].number if policy.actions else 0, skills=skills)
 
 
-def _over(act: ActionPolicy, state: tuple, elapsed: float) -> bool:
+def _anticipated_flipper(policy: Policy, current: int) -> float:
+    """Where a stalled action ramps its flipper: to the next action's set-point, unless that does not go on in
+    this action's flipper direction; then as far as this action's theta_f value lets it (``flipper_reach``)."""
+    act = policy.actions[current]
+    ahead = policy.actions[current + 1].flipper if current + 1 < len(policy.actions) else act.flipper
+    reach = act.flipper if act.flipper_reach is None else act.flipper_reach
+    if act.flipper_direction and (ahead - act.flipper) * act.flipper_direction <= 0:
+        return reach
+    return ahead
+
+
+def _over(act: ActionPolicy, state: tuple, obs: Mapping[str, float], elapsed: float) -> bool:
     """Is the action done: a timed segment's hold has run out, or a plan action's end condition holds?"""
-    return elapsed >= act.hold if act.hold is not None else not unmet(act.targets, state)
+    return elapsed >= act.hold if act.hold is not None else not unmet(act.targets, state, obs)
 
 
 def _row(cols: dict[str, list[float]], t: float, obs: dict[str, float], names: list[str], vz: float,

@@ -9,12 +9,15 @@ deliberately hold still where the plan says ``inc`` (the tipping wait), so a tar
 direction is an instant of the plan, met as soon as the action starts. One shortcut counts as met too: when the
 plan enters the target magnitude for one state and goes straight back to a magnitude between it and where the
 quantity came from (c2y: (cy0, cyh) -> (cyh, cymax) -> cyh), observing that in-between magnitude (a robot that
-drops flat onto the top) meets the target.
+drops flat onto the top) meets the target. And a *blip* is optional: when the plan leaves a magnitude for one
+state and returns to it in the next (theta_b: zero -> (zero, p90) -> zero, the pitch of a 5 cm step's base end
+going up; c2y: cyh -> above -> cyh), observing the magnitude it returns to meets the target, since a robot that
+never makes the excursion has not fallen behind the plan (the conjunction's other targets still end the action).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from .abstraction import State
 from .policy import Target
@@ -24,20 +27,28 @@ def target_met(target: Target, observed: int) -> bool:
     if target.direction_only:
         return True
     lo, hi = sorted((target.before, target.magnitude))
-    if lo < observed < hi and observed == target.after:
+    if observed == target.after and (lo < observed < hi or observed == target.before):
         return True  # the plan visits the target for one state and comes straight back: the robot took the shortcut
     if target.magnitude > target.before:
         return observed >= target.magnitude
     return observed <= target.magnitude
 
 
-def unmet(targets: Sequence[Target], state: State) -> list[Target]:
-    """The targets ``state`` does not meet yet."""
-    return [t for t in targets if not target_met(t, state[t.index][0])]
+def reached(target: Target, value: float) -> bool:
+    """Has the observed number passed the target's ``reach`` (if it has one), moving as the target moves?"""
+    if target.reach is None:
+        return True
+    return value >= target.reach if target.magnitude > target.before else value <= target.reach
 
 
-def matches(targets: Sequence[Target], state: State) -> bool:
-    return not unmet(targets, state)
+def unmet(targets: Sequence[Target], state: State, obs: Mapping[str, float] | None = None) -> list[Target]:
+    """The targets ``state`` (and the numbers ``obs``, for a target's ``reach``) does not meet yet."""
+    return [t for t in targets
+            if not target_met(t, state[t.index][0]) or (obs is not None and not reached(t, obs[t.name]))]
+
+
+def matches(targets: Sequence[Target], state: State, obs: Mapping[str, float] | None = None) -> bool:
+    return not unmet(targets, state, obs)
 
 
 def goal_holds(goal: dict, state: State) -> bool:

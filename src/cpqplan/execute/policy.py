@@ -9,7 +9,8 @@ For each action (a maximal run of constant control values, `Plan.actions`):
   angle from ``theta_f`` (the witness at the action's last state, else the landmark value, else a point of the
   interval on the side its direction moves to; kept 2 bands inside the interval so the abstraction sees it there);
 - **end condition**: the plan's last state of the action, ``states[end]``, on the non-control quantities whose
-  value differs from the state before the action (what the action is meant to achieve);
+  value differs from the state before the action (what the action is meant to achieve); with refined numbers, a
+  driving action's position target inside an interval also asks for the refined position (``Target.reach``);
 - **arrive**: an action whose speed is zero but whose end condition needs the robot to move (a position target:
   the quantity ``v`` is the derivative of, or a sum containing it) is the instant the plan *comes to rest* at that
   condition: the executor creeps there, slowing down, and stops on arrival;
@@ -21,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..model import constraints as C
 from ..model.compiled import CompiledModel
@@ -48,6 +49,7 @@ class Target:
     before_direction: int
     value: float  # numeric value of the target (witness or landmark / interval midpoint)
     after: int | None = None  # magnitude in the plan's state after the action (None at the plan's end)
+    reach: float | None = None  # a number to reach or pass as well: the refined position inside an interval
 
     @property
     def direction_only(self) -> bool:
@@ -78,6 +80,9 @@ class ActionPolicy:
     turning: bool  # the plan changes hd in this action: turn (in place) until the end condition holds
     flipper: float  # deg, target theta_f
     flipper_direction: int
+    # how far the flipper may go on in its direction while the plan's theta_f value holds (an interval's far end,
+    # 2 bands inside; a landmark's value): where a stalled action's anticipation may push it (executor.py)
+    flipper_reach: float | None = None
     targets: list[Target] = field(default_factory=list)
     arrive: list[Arrive] = field(default_factory=list)
     arrive_speed: float = 0.0  # cm/s, signed, the creep towards an arrive target
@@ -126,16 +131,21 @@ def _deriv_pair(model: CompiledModel) -> tuple[str, str]:
 
 
 def _position_like(model: CompiledModel, position: str) -> dict[str, float]:
-    """Quantities that move with the position: itself (1) and sums containing it (x + y = z: z moves too)."""
+    """Quantities that move with the position, and how many cm per cm of it: itself (1) and, transitively, sums
+    with a moving addend (x + y = z: z moves at x's rate plus y's; the base end and the tip move with the axle,
+    P + B twice as fast, the COM = B + offset with B)."""
+    sums = [(model.quantities[con.x[1]].name, model.quantities[con.y[1]].name, model.quantities[con.z[1]].name)
+            for rule in model.rules for con in rule.constraints if isinstance(con, C.Sum)]
     out = {position: 1.0}
-    pi = model.index[position]
-    for rule in model.rules:
-        for con in rule.constraints:
-            if isinstance(con, C.Sum) and pi in (con.x[1], con.y[1]):
-                other = con.y[1] if con.x[1] == pi else con.x[1]
-                z = model.quantities[con.z[1]].name
-                # the base's far end and the tip move with the axle; P + B moves twice as fast
-                out[z] = 2.0 if model.quantities[other].name in out or z.startswith("c2") else 1.0
+    for _ in model.quantities:  # a chain is at most that long (and a cycle of sums cannot grow rates forever)
+        grew = False
+        for x, y, z in sums:
+            rate = out.get(x, 0.0) + out.get(y, 0.0)
+            if z != position and rate > out.get(z, 0.0):
+                out[z] = rate
+                grew = True
+        if not grew:
+            break
     return out
 
 
@@ -208,9 +218,10 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
         fvals = lms["theta_f"]
         margin = 2 * abstraction.bands["theta_f"]
         if fmag % 2 == 0:
-            flipper = fvals[fmag // 2]
+            flipper = reach = fvals[fmag // 2]
         else:
             lo, hi = fvals[fmag // 2], fvals[fmag // 2 + 1]
+            reach = {1: hi - margin, -1: lo + margin}.get(fdir, (lo + hi) / 2)
             if numeric:
                 flipper = num(e, "theta_f")
                 if fdir and e + 1 < len(plan.states):  # moving: aim where the plan's next state has it
@@ -229,6 +240,11 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
             if (m, d) != (mb, db):
                 after = plan.states[e + 1][q.index][0] if e + 1 < len(plan.states) else None
                 targets.append(Target(q.name, q.index, m, d, mb, db, num(e, q.name), after))
+        if values is not None and speed != 0.0:
+            # a refined plan says how far into the position's interval the action drives (e.g. far enough onto the
+            # top for the next action to bring the COM over the edge): the magnitude alone ends it on entry
+            targets = [replace(t, reach=t.value) if t.name == position and t.magnitude % 2 == 1
+                       and not t.direction_only else t for t in targets]
         # --- arrive: zero speed, but a position target to reach
         arrive: list[Arrive] = []
         arrive_speed = 0.0
@@ -255,7 +271,7 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
         out.append(ActionPolicy(
             number=action.number, start=s, end=e, controls=dict(action.controls), speed=speed, heading=heading,
             turn=turn, turning=bool(turn) or state_e[hq.index] != state_b[hq.index], flipper=flipper,
-            flipper_direction=fdir, targets=targets, arrive=arrive,
+            flipper_direction=fdir, flipper_reach=reach, targets=targets, arrive=arrive,
             arrive_speed=arrive_speed, expected_duration=expected,
             timeout=TIMEOUT_FACTOR * expected + TIMEOUT_SLACK))
         if speed != 0.0:

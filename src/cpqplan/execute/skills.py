@@ -10,7 +10,10 @@ height or an approach name), and the per-tick choice of which one runs.
   distance left, stop on arrival;
 - ``drive``: otherwise with a non-zero speed: that track speed with heading hold (differential speed against
   yaw drift);
-- ``hold``: otherwise: tracks stopped.
+- ``hold``: otherwise: the action's speed is zero, and in the model a zero ``v`` means pos_x stays put, so the
+  tracks hold pos_x where the action began (P-control, a 0.3 cm dead band): with the rear track on the ground
+  and the flippers pressing the front up, braked tracks would let the robot pivot about its rear end and P slide
+  back 7 cm, where the plan has the base end dragged forward under a fixed P.
 
 The flipper servo runs under every skill: it moves its command towards the target at a rate limit (90 deg/s)
 and keeps the command within ``torque_cap / kp`` of the measured angle, so the position servo never pushes with
@@ -38,6 +41,9 @@ TIP_PITCH = 8.0  # deg: below it the base is not tipping over anything
 TIP_RATE = 3.0  # deg/s: the pitch falls faster than this while the base pivots
 TIP_RELEASE = 0.2  # s the pitch must stop falling before the tracks run again
 EDGE_MEMORY = 0.1  # s: contact flags flicker; an edge contact counts this long
+HOLD_GAIN = 2.0  # cm/s of track speed per cm pos_x is off where a standing action began
+HOLD_MAX = 5.0  # cm/s
+HOLD_BAND = 0.3  # cm (the abstraction's length band)
 
 
 def wrap(angle: float) -> float:
@@ -101,6 +107,7 @@ class SkillChooser:
     tip: TipWatch | None = None
     turn_sign: float = 0.0
     action: int = -1
+    hold_x: float | None = None  # pos_x where the current standing action began
 
     def __post_init__(self) -> None:
         self.tip = self.tip or TipWatch()
@@ -123,7 +130,7 @@ class SkillChooser:
     def __call__(self, t: float, dt: float, act: ActionPolicy, obs: Mapping[str, float],
                  rates: Mapping[str, float]) -> tuple[str, Command]:
         if act.number != self.action:
-            self.action, self.turn_sign = act.number, 0.0
+            self.action, self.turn_sign, self.hold_x = act.number, 0.0, None
         flipper = self.servo.step(act.flipper, obs["theta_f"], dt)
         tipping = self.tip.update(t, obs, rates.get("theta_b", 0.0))
         off_heading = abs(obs["hd"] - act.heading) > self.heading_band
@@ -139,4 +146,14 @@ class SkillChooser:
             return "arrive", Command.drive(speed, self._heading_hold(act, obs), flipper=flipper)
         if act.speed != 0.0:
             return "drive", Command.drive(act.speed, self._heading_hold(act, obs), flipper=flipper)
-        return "hold", Command.drive(0.0, 0.0, flipper=flipper)
+        return "hold", Command.drive(self._position_hold(obs), 0.0, flipper=flipper)
+
+    def _position_hold(self, obs: Mapping[str, float]) -> float:
+        """Track speed that keeps pos_x where this standing action began (0 while facing sideways)."""
+        if self.hold_x is None:
+            self.hold_x = obs["pos_x"]
+        err = self.hold_x - obs["pos_x"]
+        cos_h = math.cos(math.radians(obs["hd"]))
+        if abs(err) < HOLD_BAND or abs(cos_h) < 0.5:
+            return 0.0
+        return max(-HOLD_MAX, min(HOLD_MAX, HOLD_GAIN * err / cos_h))
