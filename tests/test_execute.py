@@ -13,6 +13,10 @@ import cpqplan
 from cpqplan.domains.negotiator import classify
 from cpqplan.execute import Abstraction, derive_policy, execute, magnitude_index, timed_segments
 from cpqplan.execute.abstraction import RateEstimator, direction, numeric_landmarks
+from cpqplan.execute.executor import _anticipated_flipper
+from cpqplan.execute.matching import target_met, unmet
+from cpqplan.execute.policy import ActionPolicy, Policy, Target, _position_like
+from cpqplan.execute.skills import FlipperServo, SkillChooser
 from cpqplan.model.problem import load_problem
 from cpqplan.shipped import shipped_model
 
@@ -73,6 +77,48 @@ def test_abstraction_maps_an_observation():
 def test_qualitative_model_gets_numbers():
     lms = numeric_landmarks(_problem("20 cm", quantitative=False).model)
     assert lms["pos_y"] == (0.0, 20.0, 25.0, 110.0) and lms["c2x"][1] == 200.0
+
+
+# --- matching, policy and skills on hand-made records --------------------------------------------------
+def _target(before: int, magnitude: int, after: int | None, reach: float | None = None) -> Target:
+    return Target("theta_b", 0, magnitude, 1, before, 0, 0.0, after, reach)
+
+
+def test_a_blip_the_robot_skips_is_met_but_a_step_it_has_not_taken_is_not():
+    blip = _target(before=0, magnitude=1, after=0)  # zero -> (zero, p90) -> zero
+    assert target_met(blip, 0) and target_met(blip, 1) and target_met(blip, 2)
+    step = _target(before=0, magnitude=1, after=2)  # zero -> (zero, p90) -> p90: must get there
+    assert not target_met(step, 0) and target_met(step, 1)
+
+
+def test_a_refined_position_inside_an_interval_must_be_reached_too():
+    target = Target("pos_x", 0, 3, 1, 2, 1, 122.8, 3, reach=122.8)  # xs -> (xs, xg), refined 122.8 cm
+    state = ((3, 1),)
+    assert unmet([target], state, {"pos_x": 101.0}) == [target]
+    assert unmet([target], state, {"pos_x": 123.0}) == []
+    assert unmet([target], state) == []  # magnitudes only
+
+
+def test_the_com_moves_with_the_axle_through_chained_sums():
+    statics = load_problem(shipped_model("negotiator_statics"), "forward").model
+    assert _position_like(statics, "pos_x") == {"pos_x": 1.0, "pos_fx": 1.0, "pos_bx": 1.0, "c2x": 2.0, "comx": 1.0}
+
+
+def test_a_standing_action_holds_the_position_and_a_stalled_flipper_ramps_on():
+    chooser = SkillChooser(FlipperServo(kp=100.0))
+    act = ActionPolicy(number=6, start=7, end=8, controls={}, speed=0.0, heading=0.0, turn=0, turning=False,
+                       flipper=-50.0, flipper_direction=-1, flipper_reach=-87.0)
+    obs = {"pos_x": 110.0, "hd": 0.0, "yaw": 0.0, "theta_f": -40.0, "theta_b": 20.0}
+    assert chooser(0.0, 0.01, act, obs, {})[1].left == 0.0  # where the action began
+    name, command = chooser(0.01, 0.01, act, {**obs, "pos_x": 108.0}, {})  # pivoting back about the rear end
+    assert name == "hold" and command.left == command.right > 0
+    backwards = {**obs, "pos_x": 108.0, "hd": 180.0, "yaw": 180.0}
+    chooser, back = SkillChooser(FlipperServo(kp=100.0)), replace(act, heading=180.0)
+    chooser(0.0, 0.01, back, {**backwards, "pos_x": 110.0}, {})
+    assert chooser(0.01, 0.01, back, backwards, {})[1].left < 0  # facing back: reverse the tracks to go +x
+    nxt = replace(act, number=7, flipper=-45.0)  # the next set-point goes back up: ramp on to this one's reach
+    assert _anticipated_flipper(Policy([act, nxt], "pos_x", "v"), 0) == -87.0
+    assert _anticipated_flipper(Policy([act, replace(nxt, flipper=-60.0)], "pos_x", "v"), 0) == -60.0
 
 
 # --- plans, computed once ------------------------------------------------------------------------------

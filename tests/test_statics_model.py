@@ -126,6 +126,26 @@ def test_the_executor_derives_the_com_terms_the_robot_does_not_measure():
         Abstraction(model).complete({**measured, **pos})
 
 
+def test_derived_terms_keep_the_sign_their_inputs_give_them():
+    """ke = -e sin^2/cos is 0.7 mm at a 10 deg pitch, inside a sensor's 3 mm band: read with that band it stays
+    "zero" and a plan asking for ke < 0 never sees it. Computed from snapped inputs and read with a hair's band,
+    it is negative whenever the pitch reads positive, and exactly zero while the pitch reads zero."""
+    from cpqplan.execute.abstraction import Abstraction
+
+    model = cpqplan.load_problem(STATICS).model
+    com = {"ka", "ke", "kk", "comy", "kax", "kex", "kx", "comx"}
+    for theta, expected_ke in ((10.0, "kemin..zero"), (1.0, "zero"), (-1.2, "zero")):
+        s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
+        obs = {q.name: 0.0 for q in model.quantities if q.name not in com}
+        obs.update(theta_b=theta, sby=-60.0 * s, sbx=-60.0 * c, pos_bx=40.0, pos_x=40.0 + 60.0 * c,
+                   pos_y=60.0 * s)
+        ab = Abstraction(model)
+        full = ab.complete(obs)
+        assert ab.label(ab(0.0, full))["ke"] == f"{expected_ke}/std", theta
+        if expected_ke == "zero":
+            assert full["ke"] == 0.0  # the pitch snapped to its landmark: the term is exactly at its own
+
+
 @pytest.mark.slow
 def test_a_statics_model_plan_executes_and_climbs():
     from cpqplan.climb import climb
