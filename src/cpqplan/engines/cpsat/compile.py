@@ -21,7 +21,7 @@ from ...model import constraints as C
 from ...model.problem import Problem
 from ...semantics.witness import linear_form, pair_key, product_form
 from ..explicit.heuristics import qmd
-from .encoding import Encoding
+from .encoding import DEC, INC, Encoding, ValueTest
 from .reach import Reachability
 
 TransitionEncoding = Literal["table", "clauses"]
@@ -92,9 +92,9 @@ class Compilation:
             self._add_witnesses()
 
     # --- literals ---------------------------------------------------------------------------
-    def value_lit(self, t: int, x: int, allowed) -> cp_model.IntVar:
-        """A literal true iff quantity x at step t takes one of the ``allowed`` (q, d) values."""
-        ks = tuple(k for k, val in enumerate(self.enc.values[x]) if allowed(val))
+    def value_lit(self, t: int, x: int, allowed: ValueTest) -> cp_model.IntVar:
+        """A literal true iff quantity x at step t takes one of the values ``allowed`` admits."""
+        ks = self.enc.value_indices(x, allowed)
         key = ("val", t, x, ks)
         if key not in self._lits:
             if len(ks) == len(self.enc.values[x]):
@@ -130,9 +130,9 @@ class Compilation:
             case K.Const(value=False):
                 return self._true.Not()
             case K.MagIn(step=s, qty=x, lo=lo, hi=hi):
-                return self.value_lit(t + s, x, lambda val, lo=lo, hi=hi: lo <= val[0] <= hi)
+                return self.value_lit(t + s, x, ("mag", lo, hi))
             case K.DirIn(step=s, qty=x, dirs=dirs):
-                return self.value_lit(t + s, x, lambda val, dirs=dirs: val[1] in dirs)
+                return self.value_lit(t + s, x, ("dir", dirs))
             case K.Not(item=item):
                 return self.cond_lit(item, t).Not()
             case K.And(items=items) | K.Or(items=items):
@@ -160,11 +160,11 @@ class Compilation:
     # --- structure --------------------------------------------------------------------------
     def _add_initial(self) -> None:
         for x, allowed in self.problem.initial.items():
-            self.m.add_bool_or([self.value_lit(0, x, lambda val, a=allowed: a.contains(*val))])
+            self.m.add_bool_or([self.value_lit(0, x, ("in", allowed))])
 
     def _add_goal_latch(self) -> None:
         p = self.problem
-        goal_parts = lambda t: [self.value_lit(t, x, lambda val, vs=vs: vs.contains(*val))  # noqa: E731
+        goal_parts = lambda t: [self.value_lit(t, x, ("in", vs))  # noqa: E731
                                 for x, vs in p.goal.items()]
         seen = [None] * len(p.sometime)
         for t in range(self.H + 1):
@@ -276,7 +276,7 @@ class Compilation:
             for q in qs:
                 for mag in q.magnitudes:
                     lo, hi = q.bounds(mag)
-                    lit = self.value_lit(t, q.index, lambda val, mag=mag: val[0] == mag)
+                    lit = self.value_lit(t, q.index, ("mag", mag, mag))
                     if lo == hi:
                         self.m.add(self.w[t][q.index] == int(lo)).only_enforce_if(lit)
                         continue
@@ -290,10 +290,10 @@ class Compilation:
         for t in range(self.H):
             for q in qs:
                 x = q.index
-                dec0 = self.value_lit(t, x, lambda val: val[1] == -1)
-                dec1 = self.value_lit(t + 1, x, lambda val: val[1] == -1)
-                inc0 = self.value_lit(t, x, lambda val: val[1] == 1)
-                inc1 = self.value_lit(t + 1, x, lambda val: val[1] == 1)
+                dec0 = self.value_lit(t, x, DEC)
+                dec1 = self.value_lit(t + 1, x, DEC)
+                inc0 = self.value_lit(t, x, INC)
+                inc1 = self.value_lit(t + 1, x, INC)
                 self.m.add(self.w[t + 1][x] >= self.w[t][x]).only_enforce_if([dec0.Not(), dec1.Not()])
                 self.m.add(self.w[t + 1][x] <= self.w[t][x]).only_enforce_if([inc0.Not(), inc1.Not()])
                 self.m.add(self.w[t + 1][x] == self.w[t][x]).only_enforce_if(self.done[t])
@@ -343,7 +343,7 @@ class Compilation:
         elif isinstance(con, C.Function):
             x, y = con.x[1], con.y[1]
             for mag, forms in con.envelope:
-                at = self.value_lit(t, x, lambda val, mag=mag: val[0] == mag)
+                at = self.value_lit(t, x, ("mag", mag, mag))
                 for a, b, c in forms:
                     self.m.add(a * w[x] + b * w[y] <= c).only_enforce_if([*enforce, at])
         elif isinstance(con, C.Mult):

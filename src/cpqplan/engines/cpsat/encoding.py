@@ -16,6 +16,22 @@ from ...semantics import transitions
 from ...semantics.qualitative import holds
 
 Value = tuple[int, int]
+# which values of one quantity a literal stands for: ("mag", lo, hi) magnitudes lo..hi, ("dir", dirs), or
+# ("in", ValueSet); hashable, so the indices are worked out once per model, not once per step and horizon
+ValueTest = tuple
+DEC: ValueTest = ("dir", frozenset({-1}))
+INC: ValueTest = ("dir", frozenset({1}))
+
+
+def admits(test: ValueTest, value: Value) -> bool:
+    match test:
+        case ("mag", lo, hi):
+            return lo <= value[0] <= hi
+        case ("dir", dirs):
+            return value[1] in dirs
+        case ("in", allowed):
+            return allowed.contains(*value)
+    raise ValueError(f"unknown value test {test!r}")
 
 
 class Encoding:
@@ -28,6 +44,13 @@ class Encoding:
             self.values.append([(m, d) for m in q.magnitudes for d in dirs])
         self.index = [{v: i for i, v in enumerate(vals)} for vals in self.values]
         self._tables: dict[tuple, list[tuple[int, ...]]] = {}
+
+    def value_indices(self, qty: int, test: ValueTest) -> tuple[int, ...]:
+        """The indices of the values of ``qty`` that ``test`` admits."""
+        key = ("V", qty, test)
+        if key not in self._tables:
+            self._tables[key] = tuple(k for k, value in enumerate(self.values[qty]) if admits(test, value))
+        return self._tables[key]
 
     def transition_pairs(self, qty: int, parity: int) -> list[tuple[int, int]]:
         """Allowed (index now, index next) for one quantity after a state of the given parity."""
