@@ -121,6 +121,18 @@ def test_the_executor_derives_the_com_terms_the_robot_does_not_measure():
         assert obs["comy"] == pytest.approx(3.0 + a * s - height * s * s / c)
         assert obs["kex"] == pytest.approx(-sign * height * s)
         assert obs["comx"] == pytest.approx(40.0 + a * c - sign * height * s)
+    ab = Abstraction(model)
+    ab.complete({**measured, **pos, "hd": 0.0})
+    turning = ab.complete({**measured, **pos, "hd": 90.0})  # between the headings no rule defines kex
+    assert {"kex", "kx", "comx"} <= ab.stale and "ka" not in ab.stale
+    assert turning["kex"] == pytest.approx(-height * s)  # it keeps its last value
+    from cpqplan.execute.matching import unmet
+    from cpqplan.execute.policy import Target
+
+    kx = model.quantity("kx")
+    waiting = Target("kx", kx.index, 0, -1, 1, -1, 0.0, 0)  # (zero, kxmax) -> zero
+    state = tuple((1, 0) for _ in model.quantities)
+    assert unmet([waiting], state) == [waiting] and unmet([waiting], state, stale=ab.stale) == []
     del measured["v"]  # nothing defines the speed from the rest
     with pytest.raises(ModelError, match="does not measure v,"):
         Abstraction(model).complete({**measured, **pos})

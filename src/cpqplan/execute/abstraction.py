@@ -179,6 +179,11 @@ class Abstraction:
         return self._derived.fill(obs, lambda name, value: (
             self.magnitude(name, value), direction(self.rates.get(name, 0.0), self.rate_bands[name])), snap)
 
+    @property
+    def stale(self) -> set[str]:
+        """Derived quantities no rule of the model defined on the last tick (they keep their last value)."""
+        return self._derived.stale if self._derived is not None else set()
+
     def _tilt(self, obs: Mapping[str, float]) -> float:
         """1 - cos(pitch): how far a rounded end's reading sits above its contact, per cm of radius."""
         return 1.0 - math.cos(math.radians(obs.get(self.pitch, 0.0)))

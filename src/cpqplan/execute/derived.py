@@ -16,8 +16,9 @@ interval where they do (ke < 0 at any pitch that reads positive, though only 0.7
 then reads derived quantities with a hair's band, not a sensor's.
 
 A quantity that no rule defines this tick (its rules' conditions all fail, e.g. a heading-dependent term while
-the robot turns between headings) keeps its last value. A quantity that no constraint could ever define is a
-model error when execution starts, and the error names it.
+the robot turns between headings) keeps its last value and is *stale* that tick: the model says nothing of
+it there, so the executor does not wait for it (matching.py). A quantity that no constraint could ever define
+is a model error when execution starts, and the error names it.
 """
 
 from __future__ import annotations
@@ -72,6 +73,7 @@ class Derived:
         self.missing = [i for i, name in enumerate(self.names) if name not in measured]
         self.derivations = [d for d in _derivations(model) if d.target in self.missing]
         self.last: dict[int, float] = {}
+        self.stale: set[str] = set()  # the derived quantities no rule defined on the last tick
         reachable = {i for i, name in enumerate(self.names) if name in measured}
         grew = True
         while grew:
@@ -111,6 +113,7 @@ class Derived:
                 if math.isfinite(value):
                     known[d.target] = value
                     grew = True
+        self.stale = {self.names[i] for i in self.missing if i not in known}
         for i in self.missing:
             value = known.get(i, self.last.get(i, 0.0))
             self.last[i] = value

@@ -229,12 +229,13 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
             reason = "segments over"
             break
         # --- advance through the plan
-        while current < len(policy.actions) - 1 and _over(policy.actions[current], state, obs, t - action_started):
+        while current < len(policy.actions) - 1 and _over(policy.actions[current], state, obs, abstraction.stale,
+                                                                 t - action_started):
             current += 1
             action_started = t
             switches.append((policy.actions[current].number, t))
         act = policy.actions[current]
-        pending = unmet(act.targets, state, obs)
+        pending = unmet(act.targets, state, obs, abstraction.stale)
         stalled = watch.update(t, current, pending, obs, abstraction) if pending else 0.0
         if anticipated is not None and anticipated[0] != current:
             anticipated = None
@@ -282,9 +283,9 @@ def _anticipated_flipper(policy: Policy, current: int) -> float:
     return ahead
 
 
-def _over(act: ActionPolicy, state: tuple, obs: Mapping[str, float], elapsed: float) -> bool:
+def _over(act: ActionPolicy, state: tuple, obs: Mapping[str, float], stale: set[str], elapsed: float) -> bool:
     """Is the action done: a timed segment's hold has run out, or a plan action's end condition holds?"""
-    return elapsed >= act.hold if act.hold is not None else not unmet(act.targets, state, obs)
+    return elapsed >= act.hold if act.hold is not None else not unmet(act.targets, state, obs, stale)
 
 
 def _row(cols: dict[str, list[float]], t: float, obs: dict[str, float], names: list[str], vz: float,

@@ -17,7 +17,7 @@ never makes the excursion has not fallen behind the plan (the conjunction's othe
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 
 from .abstraction import State
 from .policy import Target
@@ -41,14 +41,17 @@ def reached(target: Target, value: float) -> bool:
     return value >= target.reach if target.magnitude > target.before else value <= target.reach
 
 
-def unmet(targets: Sequence[Target], state: State, obs: Mapping[str, float] | None = None) -> list[Target]:
-    """The targets ``state`` (and the numbers ``obs``, for a target's ``reach``) does not meet yet."""
-    return [t for t in targets
-            if not target_met(t, state[t.index][0]) or (obs is not None and not reached(t, obs[t.name]))]
+def unmet(targets: Sequence[Target], state: State, obs: Mapping[str, float] | None = None,
+          stale: Collection[str] = ()) -> list[Target]:
+    """The targets ``state`` (and the numbers ``obs``, for a target's ``reach``) does not meet yet; targets on a
+    ``stale`` quantity (one the model does not define now, `derived.py`) are not waited for."""
+    return [t for t in targets if t.name not in stale and (
+        not target_met(t, state[t.index][0]) or (obs is not None and not reached(t, obs[t.name])))]
 
 
-def matches(targets: Sequence[Target], state: State, obs: Mapping[str, float] | None = None) -> bool:
-    return not unmet(targets, state, obs)
+def matches(targets: Sequence[Target], state: State, obs: Mapping[str, float] | None = None,
+            stale: Collection[str] = ()) -> bool:
+    return not unmet(targets, state, obs, stale)
 
 
 def goal_holds(goal: dict, state: State) -> bool:
