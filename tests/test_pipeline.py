@@ -7,7 +7,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from cpqplan.learn import Perturbation
+from cpqplan.domains.negotiator import classify
 from cpqplan.model.problem import load_problem
 from cpqplan.pipeline import run
 from cpqplan.plan_plot import plot_plan
@@ -54,13 +54,14 @@ def test_run_cli_bad_input_exits_with_its_code_and_writes_nothing(tmp_path):
 
 
 @pytest.mark.slow
-def test_run_learns_when_the_refined_policy_fails_on_a_perturbed_robot(tmp_path):
-    """20 cm, friction -20 %, centre of mass 1 cm back, flipper torque -20 %: the refined policy times out
-    (the flippers cannot lift the front in time); the learner finds set-points that climb (trial 6)."""
-    weak = Perturbation(friction=-0.2, com=-0.01, torque=-0.2)
-    report = run("negotiator_step", "forward", overrides={"h_step": "20 cm"}, perturbation=weak, learn_budget=30,
-                 out=tmp_path / "r")
-    assert report.simulated and report.summary()["approach"] == "Approach 1 (fall prevention)"
+def test_run_learns_when_the_refined_policy_fails(tmp_path):
+    """The statics-aware model's 23 cm Approach 1 plan: the refined policy times out at action 6 (the flippers
+    do not bring the COM over the edge), and the learner finds set-points that climb (trial 5). (The 20 cm
+    kinematic plan on a weakened robot used to serve; the executor now climbs it at once, or, at the box's
+    corner, neither it nor 30 trials of the learner do.)"""
+    report = run("negotiator_statics", "forward_approach1", overrides={"h_step": "23 cm"}, learn_budget=30,
+                 max_time=90, out=tmp_path / "r")
+    assert report.simulated and classify(report.plan).approach == 1
     assert not report.first_rollout.success and "time-out" in report.first_rollout.reason
     learnt = report.learning
     print("learning:", learnt.summary())

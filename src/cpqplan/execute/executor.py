@@ -99,6 +99,12 @@ class _TargetWatch:
             self.since = t
         return t - self.since
 
+    def numbers(self, t: float, act_index: int, obs: dict[str, float]) -> dict[str, float] | None:
+        """``obs`` while action ``act_index`` is still closing in on its targets, None once it has stalled: a
+        refined position the robot cannot get to (a weaker robot stuck at the edge) does not hold the plan up."""
+        stalled = act_index == self.action and t - self.since > STALL_TIME
+        return None if stalled else obs
+
 
 class _Progress:
     """Watches for any progress; ``stalled(t)`` is the time since the last."""
@@ -229,13 +235,15 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
             reason = "segments over"
             break
         # --- advance through the plan
-        while current < len(policy.actions) - 1 and _over(policy.actions[current], state, obs, abstraction.stale,
-                                                                 t - action_started):
+        # a refined position (Target.reach) is asked for while the action makes progress; stalled, magnitudes do
+        while current < len(policy.actions) - 1 and _over(policy.actions[current], state,
+                                                          watch.numbers(t, current, obs), abstraction.stale,
+                                                          t - action_started):
             current += 1
             action_started = t
             switches.append((policy.actions[current].number, t))
         act = policy.actions[current]
-        pending = unmet(act.targets, state, obs, abstraction.stale)
+        pending = unmet(act.targets, state, watch.numbers(t, current, obs), abstraction.stale)
         stalled = watch.update(t, current, pending, obs, abstraction) if pending else 0.0
         if anticipated is not None and anticipated[0] != current:
             anticipated = None
@@ -283,7 +291,7 @@ def _anticipated_flipper(policy: Policy, current: int) -> float:
     return ahead
 
 
-def _over(act: ActionPolicy, state: tuple, obs: Mapping[str, float], stale: set[str], elapsed: float) -> bool:
+def _over(act: ActionPolicy, state: tuple, obs: Mapping[str, float] | None, stale: set[str], elapsed: float) -> bool:
     """Is the action done: a timed segment's hold has run out, or a plan action's end condition holds?"""
     return elapsed >= act.hold if act.hold is not None else not unmet(act.targets, state, obs, stale)
 
