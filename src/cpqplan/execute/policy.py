@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from ..model import constraints as C
 from ..model.compiled import CompiledModel
@@ -239,12 +239,11 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
             (m, d), (mb, db) = state_e[q.index], state_b[q.index]
             if (m, d) != (mb, db):
                 after = plan.states[e + 1][q.index][0] if e + 1 < len(plan.states) else None
-                targets.append(Target(q.name, q.index, m, d, mb, db, num(e, q.name), after))
-        if values is not None and speed != 0.0:
-            # a refined plan says how far into the position's interval the action drives (e.g. far enough onto the
-            # top for the next action to bring the COM over the edge): the magnitude alone ends it on entry
-            targets = [replace(t, reach=t.value) if t.name == position and t.magnitude % 2 == 1
-                       and not t.direction_only else t for t in targets]
+                # with refined numbers, how far into the position's interval a driving action goes (far enough onto
+                # the top for the next action to bring the COM over the edge): the magnitude ends it on entry
+                drive_to = num(e, q.name) if values is not None and speed != 0.0 and q.name == position \
+                    and m % 2 == 1 and m != mb else None
+                targets.append(Target(q.name, q.index, m, d, mb, db, num(e, q.name), after, drive_to))
         # --- arrive: zero speed, but a position target to reach
         arrive: list[Arrive] = []
         arrive_speed = 0.0
