@@ -15,8 +15,8 @@ from cpqplan.execute import Abstraction, derive_policy, execute, magnitude_index
 from cpqplan.execute.abstraction import RateEstimator, direction, numeric_landmarks
 from cpqplan.execute.executor import _anticipated_flipper
 from cpqplan.execute.matching import target_met, unmet
-from cpqplan.execute.policy import ActionPolicy, Policy, Target, _position_like
-from cpqplan.execute.skills import FlipperServo, SkillChooser
+from cpqplan.execute.policy import ActionPolicy, Policy, Target, _flipper_limits, _flipper_sums, _position_like
+from cpqplan.execute.skills import FlipperServo, SkillChooser, TipWatch
 from cpqplan.model.problem import load_problem
 from cpqplan.shipped import shipped_model
 
@@ -119,6 +119,31 @@ def test_a_standing_action_holds_the_position_and_a_stalled_flipper_ramps_on():
     nxt = replace(act, number=7, flipper=-45.0)  # the next set-point goes back up: ramp on to this one's reach
     assert _anticipated_flipper(Policy([act, nxt], "pos_x", "v"), 0) == -87.0
     assert _anticipated_flipper(Policy([act, replace(nxt, flipper=-60.0)], "pos_x", "v"), 0) == -60.0
+
+
+def test_a_flipper_set_point_is_moved_where_the_plan_has_its_sum_with_the_pitch():
+    model = load_problem(shipped_model("negotiator_step"), "forward").model
+    sums = _flipper_sums(model, "theta_f")
+    assert [(addend, total.name) for _, addend, total in sums] == [("theta_b", "phi")]
+    lms = numeric_landmarks(model)
+    state = [(0, 0)] * len(model.quantities)
+    state[model.quantity("phi").index] = (1, 0)  # phi in (m180, m90): the tips under the body
+    (limit,) = _flipper_limits(sums, tuple(state), lms, {"phi": 1.5})
+    assert (limit.lo, limit.hi) == (-177.0, -93.0)
+    act = ActionPolicy(number=10, start=10, end=10, controls={}, speed=-5.0, heading=180.0, turn=0, turning=False,
+                       flipper=-93.0, flipper_direction=1, flipper_limits=[limit])
+    assert act.flipper_target(-93.0, {"theta_b": 27.0}) == -120.0  # the witness's -93 at a 27 deg pitch: phi -66
+    assert act.flipper_target(-130.0, {"theta_b": 27.0}) == -130.0  # already inside: unchanged
+    state[model.quantity("phi").index] = (2, 0)  # phi at a landmark: no interval to keep it in
+    assert _flipper_limits(sums, tuple(state), lms, {"phi": 1.5}) == []
+
+
+def test_a_tip_over_an_edge_is_the_leading_end_going_down():
+    on_edge = {"touch_base_edge": 1.0, "theta_b": 25.0}
+    assert TipWatch().update(0.0, on_edge, -10.0)  # driving forward, the front goes down over the edge
+    assert not TipWatch().update(0.0, on_edge, -10.0, lead=-1.0)  # reversing, the base end climbs the face
+    assert TipWatch().update(0.0, {**on_edge, "theta_b": -25.0}, 10.0, lead=-1.0)  # reversing, it goes down
+    assert not TipWatch().update(0.0, {**on_edge, "touch_base_edge": 0.0}, -10.0)  # no edge, no tip
 
 
 # --- plans, computed once ------------------------------------------------------------------------------

@@ -178,6 +178,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
     progress = _Progress()
     watch = _TargetWatch()
     anticipated: tuple[int, float] | None = None
+    entry: tuple[int, float] | None = None
     success, reason, t_goal = False, "time-out", None
     peak_pitch = peak_roll = peak_drop = 0.0
     lateral0: float | None = None
@@ -243,6 +244,9 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
             action_started = t
             switches.append((policy.actions[current].number, t))
         act = policy.actions[current]
+        if entry is None or entry[0] != current:  # the set-point, with the sums it enters where the plan has them
+            entry = (current, act.flipper_target(act.flipper, obs))
+        act = replace(act, flipper=entry[1])
         pending = unmet(act.targets, state, watch.numbers(t, current, obs), abstraction.stale)
         stalled = watch.update(t, current, pending, obs, abstraction) if pending else 0.0
         if anticipated is not None and anticipated[0] != current:

@@ -7,7 +7,8 @@ For each action (a maximal run of constant control values, `Plan.actions`):
   the interval's smallest integer, 1 cm/s, which would make a 1 m approach last 100 s), the heading from ``hd``
   (a landmark's value; inside an interval the landmark its direction moves towards: a turn in place), the flipper
   angle from ``theta_f`` (the witness at the action's last state, else the landmark value, else a point of the
-  interval on the side its direction moves to; kept 2 bands inside the interval so the abstraction sees it there);
+  interval on the side its direction moves to; kept 2 bands inside the interval so the abstraction sees it there;
+  the executor then moves it where the plan has the sums of the flipper angle and a measured quantity: `FlipperLimit`);
 - **end condition**: the plan's last state of the action, ``states[end]``, on the non-control quantities whose
   value differs from the state before the action (what the action is meant to achieve); with refined numbers, a
   driving action's position target inside an interval also asks for the refined position (``Target.reach``);
@@ -26,6 +27,7 @@ from dataclasses import dataclass, field
 
 from ..model import constraints as C
 from ..model.compiled import CompiledModel
+from ..model.quantity import Quantity
 from ..plan import Plan
 from .abstraction import Abstraction, numeric_landmarks
 
@@ -66,6 +68,20 @@ class Arrive:
     sign: int  # +1: the quantity must grow
 
 
+@dataclass(frozen=True)
+class FlipperLimit:
+    """The plan keeps ``theta_f + addend`` (a sum of the model: phi = theta_f + theta_b) inside (lo, hi) at the
+    action's end. A set-point from the witnesses can break it (they satisfy the piecewise-linear envelopes, not
+    the sum's geometry): the flipper is held where the measured ``addend`` puts the sum inside."""
+
+    addend: str
+    lo: float
+    hi: float
+
+    def clamp(self, flipper: float, obs: Mapping[str, float]) -> float:
+        return min(max(flipper, self.lo - obs[self.addend]), self.hi - obs[self.addend])
+
+
 @dataclass
 class ActionPolicy:
     """What the executor does during one action and when the action is over."""
@@ -83,6 +99,7 @@ class ActionPolicy:
     # how far the flipper may go on in its direction while the plan's theta_f value holds (an interval's far end,
     # 2 bands inside; a landmark's value): where a stalled action's anticipation may push it (executor.py)
     flipper_reach: float | None = None
+    flipper_limits: list[FlipperLimit] = field(default_factory=list)
     targets: list[Target] = field(default_factory=list)
     arrive: list[Arrive] = field(default_factory=list)
     arrive_speed: float = 0.0  # cm/s, signed, the creep towards an arrive target
@@ -93,6 +110,15 @@ class ActionPolicy:
     @property
     def moving(self) -> bool:
         return abs(self.speed) > 0 or bool(self.arrive)
+
+    def flipper_target(self, flipper: float, obs: Mapping[str, float]) -> float:
+        """``flipper`` moved where every sum of the flipper angle and a measured quantity is in its planned interval.
+        The executor asks once, as the action begins, and holds the answer: a flipper that keeps phi fixed while the
+        pitch changes is not what the plan's relative set-point means (standing on the flippers, the base end rises
+        because the tips swing under the body as the pitch falls)."""
+        for limit in self.flipper_limits:
+            flipper = limit.clamp(flipper, obs)
+        return flipper
 
 
 @dataclass
@@ -149,6 +175,35 @@ def _position_like(model: CompiledModel, position: str) -> dict[str, float]:
     return out
 
 
+def _flipper_sums(model: CompiledModel, flipper: str) -> list[tuple[C.Rule, str, Quantity]]:
+    """(rule, the other addend, the sum) of every sum with the flipper angle as an addend and a measured
+    (non-control) other addend."""
+    out = []
+    for rule in model.rules:
+        for con in rule.constraints:
+            if isinstance(con, C.Sum):
+                x, y, z = (model.quantities[ref[1]] for ref in (con.x, con.y, con.z))
+                for a, b in ((x, y), (y, x)):
+                    if a.name == flipper and not b.control and not z.control:
+                        out.append((rule, b.name, z))
+    return out
+
+
+def _flipper_limits(sums: list, state: tuple, lms: dict[str, tuple[float, ...]],
+                    bands: Mapping[str, float]) -> list[FlipperLimit]:
+    """The limits of the sums whose rule holds in ``state`` and whose value there is an interval (2 bands inside)."""
+    out = []
+    for rule, addend, total in sums:
+        m = state[total.index][0]
+        if m % 2 == 0 or not rule.when.holds(lambda step, i: state[i]):
+            continue
+        lo, hi = lms[total.name][m // 2], lms[total.name][m // 2 + 1]
+        margin = 2 * bands.get(total.name, 0.0)
+        if math.isfinite(lo) and math.isfinite(hi) and lo + margin < hi - margin:
+            out.append(FlipperLimit(addend, lo + margin, hi - margin))
+    return out
+
+
 def _value(plan: Plan, lms: dict[str, tuple[float, ...]], state: int, name: str,
            values: Sequence[Mapping[str, float]] | None = None) -> float:
     """A quantity's number at a plan state: the refined value, else the witness, else the landmark value
@@ -185,6 +240,7 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
     movers = _position_like(model, position)
     controls = set(model.controls)
     vq, hq, fq = (model.quantity(n) for n in (vname, "hd", "theta_f"))
+    flipper_sums = _flipper_sums(model, fq.name)
     out: list[ActionPolicy] = []
     previous_speed = 0.0
     for action in plan.actions():
@@ -270,8 +326,9 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
         out.append(ActionPolicy(
             number=action.number, start=s, end=e, controls=dict(action.controls), speed=speed, heading=heading,
             turn=turn, turning=bool(turn) or state_e[hq.index] != state_b[hq.index], flipper=flipper,
-            flipper_direction=fdir, flipper_reach=reach, targets=targets, arrive=arrive,
-            arrive_speed=arrive_speed, expected_duration=expected,
+            flipper_direction=fdir, flipper_reach=reach,
+            flipper_limits=_flipper_limits(flipper_sums, state_e, lms, abstraction.bands), targets=targets,
+            arrive=arrive, arrive_speed=arrive_speed, expected_duration=expected,
             timeout=TIMEOUT_FACTOR * expected + TIMEOUT_SLACK))
         if speed != 0.0:
             previous_speed = speed

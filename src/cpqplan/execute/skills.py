@@ -3,9 +3,10 @@ height or an approach name), and the per-tick choice of which one runs.
 
 - ``turn``: the action does not drive and turns (hd changes in the plan) or hd is more than a band off its
   target: tracks opposite (in place), flippers held, slowing near the target;
-- ``tip_wait``: the base touched an edge within 0.1 s and the pitch falls faster than 3 deg/s above 8 deg (the
-  COM is over the edge and the base pivots on it): tracks stopped until the pitch stops falling for 0.2 s or
-  drops below 8 deg;
+- ``tip_wait``: the base touched an edge within 0.1 s and its leading end (the front driving forward, the base
+  end in reverse) goes down faster than 3 deg/s of pitch, the pitch above 8 deg that way (the COM is over the
+  edge and the base pivots on it): tracks stopped until the pitch stops moving that way for 0.2 s or is below
+  8 deg. In reverse a falling pitch is the base end climbing a face, not a tip;
 - ``arrive``: the action's speed is zero but its end condition needs the robot to move: creep, slowing with the
   distance left, stop on arrival;
 - ``drive``: otherwise with a non-zero speed: that track speed with heading hold (differential speed against
@@ -78,12 +79,14 @@ class TipWatch:
     tipping: bool = False
     calm_since: float | None = None
 
-    def update(self, t: float, obs: Mapping[str, float], pitch_rate: float) -> bool:
+    def update(self, t: float, obs: Mapping[str, float], pitch_rate: float, lead: float = 1.0) -> bool:
+        """``lead``: +1 driving forward, -1 in reverse. A base tips over an edge with its leading end going down
+        (forward: the pitch falls; in reverse it rises); a pitch that falls in reverse is the base end climbing."""
         if obs.get("touch_base_edge", 0.0) > 0:
             self.last_edge = t
         on_edge = t - self.last_edge <= EDGE_MEMORY
-        pitch = obs["theta_b"]
-        falling = pitch_rate < -TIP_RATE
+        pitch = lead * obs["theta_b"]
+        falling = lead * pitch_rate < -TIP_RATE
         if not self.tipping:
             self.tipping = on_edge and falling and pitch > TIP_PITCH
             self.calm_since = None
@@ -132,7 +135,8 @@ class SkillChooser:
         if act.number != self.action:
             self.action, self.turn_sign, self.hold_x = act.number, 0.0, None
         flipper = self.servo.step(act.flipper, obs["theta_f"], dt)
-        tipping = self.tip.update(t, obs, rates.get("theta_b", 0.0))
+        lead = -1.0 if (act.speed or act.arrive_speed) < 0 else 1.0
+        tipping = self.tip.update(t, obs, rates.get("theta_b", 0.0), lead)
         off_heading = abs(obs["hd"] - act.heading) > self.heading_band
         if not act.moving and (act.turning or off_heading):
             return "turn", Command.drive(0.0, self._turn(act, obs), flipper=flipper)
