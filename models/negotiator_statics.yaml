@@ -78,9 +78,8 @@ quantities:
 conditions:
   # the four supports that ask where the weight is while the base rests on the corner: of the COM, both ways
   p_base_on_corner: pos_bx <= bxs and pos_x >= xs and pos_y >= h and pos_by = by0 and (comy <= ch or comx <= cxs)
-  p_cantilever: >-
-    pos_by = bh and pos_bx >= bxs and c2x >= cxe and (comy >= ch and comx >= cxs or pos_y >= h)
-  p_tips_back: pos_x <= xs and pos_bx >= bxs and pos_by >= bh and c2x >= cxe and (comy >= ch and comx >= cxs or pos_y >= h)
+  p_cantilever: pos_by = bh and pos_bx >= bxs and c2x >= cxe and comy >= ch and comx >= cxs
+  p_tips_back: pos_x <= xs and pos_bx >= bxs and pos_by >= bh and c2x >= cxe and comy >= ch and comx >= cxs
   b_on_corner_front: >-
     pos_bx <= bxs and pos_x >= xs and pos_y >= h and ((pos_by < bh and comy >= ch and comx >= cxs) or (pos_by >= bh and c2x >= cxe))
 
