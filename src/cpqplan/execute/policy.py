@@ -156,12 +156,20 @@ def _deriv_pair(model: CompiledModel) -> tuple[str, str]:
     raise ValueError("the model has no deriv(position, control) constraint: nothing drives the robot")
 
 
+SumOf = tuple[C.Rule, Quantity, Quantity, Quantity]  # (its rule, x, y, z) of a sum x + y = z
+
+
+def _sums(model: CompiledModel) -> list[SumOf]:
+    """Every sum constraint of the model's state rules, with the rule it belongs to."""
+    return [(rule, *(model.quantities[ref[1]] for ref in (con.x, con.y, con.z)))
+            for rule in model.rules for con in rule.constraints if isinstance(con, C.Sum)]
+
+
 def _position_like(model: CompiledModel, position: str) -> dict[str, float]:
     """Quantities that move with the position, and how many cm per cm of it: itself (1) and, transitively, sums
     with a moving addend (x + y = z: z moves at x's rate plus y's; the base end and the tip move with the axle,
     P + B twice as fast, the COM = B + offset with B)."""
-    sums = [(model.quantities[con.x[1]].name, model.quantities[con.y[1]].name, model.quantities[con.z[1]].name)
-            for rule in model.rules for con in rule.constraints if isinstance(con, C.Sum)]
+    sums = [(x.name, y.name, z.name) for _, x, y, z in _sums(model)]
     out = {position: 1.0}
     for _ in model.quantities:  # a chain is at most that long (and a cycle of sums cannot grow rates forever)
         grew = False
@@ -178,18 +186,11 @@ def _position_like(model: CompiledModel, position: str) -> dict[str, float]:
 def _flipper_sums(model: CompiledModel, flipper: str) -> list[tuple[C.Rule, str, Quantity]]:
     """(rule, the other addend, the sum) of every sum with the flipper angle as an addend and a measured
     (non-control) other addend."""
-    out = []
-    for rule in model.rules:
-        for con in rule.constraints:
-            if isinstance(con, C.Sum):
-                x, y, z = (model.quantities[ref[1]] for ref in (con.x, con.y, con.z))
-                for a, b in ((x, y), (y, x)):
-                    if a.name == flipper and not b.control and not z.control:
-                        out.append((rule, b.name, z))
-    return out
+    return [(rule, b.name, z) for rule, x, y, z in _sums(model) for a, b in ((x, y), (y, x))
+            if a.name == flipper and not b.control and not z.control]
 
 
-def _flipper_limits(sums: list, state: tuple, lms: dict[str, tuple[float, ...]],
+def _flipper_limits(sums: list[tuple[C.Rule, str, Quantity]], state: tuple, lms: dict[str, tuple[float, ...]],
                     bands: Mapping[str, float]) -> list[FlipperLimit]:
     """The limits of the sums whose rule holds in ``state`` and whose value there is an interval (2 bands inside)."""
     out = []
