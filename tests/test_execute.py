@@ -74,6 +74,15 @@ def test_abstraction_maps_an_observation():
     assert labels["hd"] == "fwd/std" and labels["v"] == "zero/std" and labels["pos_bx"] == "bx0..bxs/std"
 
 
+def test_a_function_of_a_measured_angle_reads_at_its_point_while_the_angle_does():
+    ab = Abstraction(_problem("20 cm").model)
+    # sby = -60 sin(theta_b): 1.5 deg of pitch, the angle's band, is 1.57 cm of sby at level
+    assert ab.widths["sby"] == {1: pytest.approx(60 * math.sin(math.radians(1.5)))}
+    assert ab.magnitude("theta_b", 0.8) == 2 and ab.magnitude("sby", -60 * math.sin(math.radians(0.8))) == 2
+    assert ab.magnitude("sby", -2.0) == 1  # beyond the band the angle implies
+    assert ab.magnitude("sby", -59.8) == 0  # at -L (theta_b at 90 deg) the length's own band
+
+
 def test_qualitative_model_gets_numbers():
     lms = numeric_landmarks(_problem("20 cm", quantitative=False).model)
     assert lms["pos_y"] == (0.0, 20.0, 25.0, 110.0) and lms["c2x"][1] == 200.0
@@ -102,6 +111,21 @@ def test_a_refined_position_inside_an_interval_must_be_reached_too():
 def test_the_com_moves_with_the_axle_through_chained_sums():
     statics = load_problem(shipped_model("negotiator_statics"), "forward").model
     assert _position_like(statics, "pos_x") == {"pos_x": 1.0, "pos_fx": 1.0, "pos_bx": 1.0, "c2x": 2.0, "comx": 1.0}
+
+
+def test_the_servo_moves_with_its_share_and_holds_a_reached_set_point_with_all_the_torque():
+    servo = FlipperServo(kp=2000.0, torque_cap=50.0, hold_cap=80.0)
+    deg = math.degrees
+    # moving: the command leads the flipper by at most 50 N m of error
+    assert servo.step(-120.0, 0.0, 0.01) == pytest.approx(-0.9)
+    servo.command = -110.0
+    assert servo.step(-120.0, -100.0, 0.01) == pytest.approx(-100.0 - deg(50.0 / 2000.0))
+    # the command reaches the set-point; a load then folds the flipper to -130: the servo pushes back with 80 N m
+    servo.command = -119.5
+    servo.step(-120.0, -120.0, 0.01)
+    assert servo.step(-120.0, -130.0, 0.01) == pytest.approx(-130.0 + deg(80.0 / 2000.0))
+    # a new set-point is moved to with the share again
+    assert servo.step(-60.0, -130.0, 0.01) == pytest.approx(-130.0 + deg(50.0 / 2000.0))
 
 
 def test_a_standing_action_holds_the_position_and_a_stalled_flipper_ramps_on():

@@ -10,6 +10,11 @@ Why bands: a simulated quantity never sits *exactly* on a landmark (the contact 
 - heading hd (deg): 2 deg (a skid turn overshoots by ~1 deg);
 - velocity v (cm/s): 0.5 cm/s (5% of v_max).
 
+A quantity that a model function ties to another measured one (sby = -L sin(theta_b)) gets, at each landmark
+of the function's points, at least the band its input's band maps to there (``function_widths``: 60 cm *
+sin 1.5 deg = 1.6 cm for sby at zero): otherwise a pitch of 0.8 deg reads level while the base end's height
+over the axle (-0.8 cm) does not, and no observed state has both where the plan has them together.
+
 Directions come from the rate over the last ``window`` seconds (0.1 s) with a dead band of ``rate_band``
 (band per second times ``RATE_FACTOR``: 1 cm/s for lengths, 3 deg/s for angles, 5 cm/s² for v): below it the
 quantity is ``std``.
@@ -32,6 +37,7 @@ from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from ..model import constraints as C
 from ..model.compiled import CompiledModel, compile_model
 from ..model.quantity import Quantity
 from .derived import Derived
@@ -83,16 +89,18 @@ def numeric_landmarks(model: CompiledModel) -> dict[str, tuple[float, ...]]:
     return out
 
 
-def magnitude_index(value: float, landmarks: Sequence[float], band: float, slack: float = 0.0) -> int:
-    """q = 2k when ``value`` is within ``band`` of landmark k (``band + slack`` above it), else the interval
-    (2k+1) that holds it.
+def magnitude_index(value: float, landmarks: Sequence[float], band: float, slack: float = 0.0,
+                    widths: Mapping[int, float] | None = None) -> int:
+    """q = 2k when ``value`` is within ``band`` (``widths[k]`` where given) of landmark k (``+ slack`` above it),
+    else the interval (2k+1) that holds it.
 
     Landmarks without a value (nan) are skipped; below the first / above the last landmark gives that landmark
     (a qualitative state cannot leave its quantity space).
     """
     known = [(k, lv) for k, lv in enumerate(landmarks) if not math.isnan(lv)]
     for k, lv in known:
-        if -band <= value - lv <= band + slack:
+        b = widths.get(k, band) if widths else band
+        if -b <= value - lv <= b + slack:
             return 2 * k
     if not known or value < known[0][1]:
         return 2 * known[0][0] if known else 0
@@ -100,6 +108,27 @@ def magnitude_index(value: float, landmarks: Sequence[float], band: float, slack
         if lv < value < lv2:
             return 2 * k + 1  # with unknown landmarks in between: the first interval after landmark k
     return 2 * known[-1][0]
+
+
+def function_widths(model: CompiledModel, landmarks: Mapping[str, Sequence[float]],
+                    bands: Mapping[str, float]) -> dict[str, dict[int, float]]:
+    """Per quantity y of a function y = f(x) with an expression: landmark k of a point (x_l, y_k) -> the band
+    x's band maps to there, max |f(x_l +- band_x) - y_k|, where that is wider than y's own band."""
+    out: dict[str, dict[int, float]] = {}
+    for rule in model.rules:
+        for con in rule.constraints:
+            if not isinstance(con, C.Function) or con.fn is None:
+                continue
+            qx, qy = model.quantities[con.x[1]], model.quantities[con.y[1]]
+            for kx, ky in con.points:  # landmark indices
+                xl, yl = landmarks[qx.name][kx], landmarks[qy.name][ky]
+                if not (math.isfinite(xl) and math.isfinite(yl)):
+                    continue
+                spread = max(abs(con.fn(xl + d) - yl) for d in (-bands[qx.name], bands[qx.name]))
+                widths = out.setdefault(qy.name, {})
+                if spread > max(bands[qy.name], widths.get(ky, 0.0)):
+                    widths[ky] = spread
+    return {name: w for name, w in out.items() if w}
 
 
 def direction(rate: float, dead_band: float) -> int:
@@ -136,6 +165,7 @@ class Abstraction:
     window: float = WINDOW
     landmarks: dict[str, tuple[float, ...]] = field(default_factory=dict)
     rounded: dict[str, float] = field(default_factory=dict)  # height quantity -> radius of its rounded end (cm)
+    widths: dict[str, dict[int, float]] = field(default_factory=dict)  # wider bands at some landmarks (module doc)
     pitch: str = "theta_b"
     _rates: dict[str, RateEstimator] = field(default_factory=dict, repr=False)
     _derived: Derived | None = field(default=None, repr=False)
@@ -147,13 +177,14 @@ class Abstraction:
             self.bands.setdefault(q.name, default_band(q))
             self.rate_bands.setdefault(q.name, RATE_FACTOR * self.bands[q.name])
             self._rates[q.name] = RateEstimator(self.window)
+        self.widths = {**function_widths(self.model, self.landmarks, self.bands), **self.widths}
 
     @property
     def names(self) -> list[str]:
         return [q.name for q in self.model.quantities]
 
     def magnitude(self, name: str, value: float, slack: float = 0.0) -> int:
-        return magnitude_index(value, self.landmarks[name], self.bands[name], slack)
+        return magnitude_index(value, self.landmarks[name], self.bands[name], slack, self.widths.get(name))
 
     def value_of(self, name: str, q: int) -> float:
         """A representative value of magnitude q (the landmark, or an interval's midpoint)."""
@@ -169,6 +200,7 @@ class Abstraction:
             self._derived = Derived(self.model, set(obs))
             for name in self._derived.derived_names:  # exact values of snapped inputs (derived.py)
                 self.bands[name] = min(self.bands[name], DERIVED_BAND)
+                self.widths.pop(name, None)
         tilt = self._tilt(obs)
 
         def snap(name: str, value: float) -> float:  # the landmark's value where the value reads at one

@@ -20,7 +20,9 @@ Failures (each ends the rollout with ``reason``):
 - ``left the step``: P more than 1.2 m sideways from its start line or pos_x at the last landmark of its space;
 - ``fell``: P or B lower by a whole landmark than in any plan state from the current action on;
 - ``overshot``: pos_x more than 10 cm beyond the largest value any plan state allows;
-- ``action time-out`` (the policy's per-action bound) and ``time-out`` (``max_time``).
+- ``action time-out`` (the policy's per-action bound, counted from the last time an unmet target closed in by
+  a band: witness distances are the model's, and a base end 0.4 cm from the face in the plan is 50 cm away
+  on the robot) and ``time-out`` (``max_time``).
 
 A *timed* policy (`policy.timed_segments`, the learner's no-plan baseline) switches segments when each one's
 ``hold`` runs out, succeeds when the goal holds during any segment, ends with ``segments over`` after the last,
@@ -49,11 +51,13 @@ from .skills import FlipperServo, SkillChooser
 
 TICK = 0.01  # s
 SERVO_SHARE = 0.625  # the servo pushes with at most this share of the actuator's torque limit (50 of 80 N m)
+HOLD_SHARE = 1.0  # and holds a set-point it has reached with all of it: the robot's weight on the flippers
+# folds them at 50 N m (Approach 2's stance at 30 cm: from -123 to -170 deg)
 TIP_PITCH = 75.0  # deg
 TIP_ROLL = 35.0  # deg
 IMPACT_PITCH_RATE = 180.0  # deg/s
 STUCK_TIME = 8.0  # s
-STALL_TIME = 0.5  # s without an unmet target closing in: anticipate the next action's flipper set-point
+STALL_TIME = 2.0  # s without an unmet target closing in: anticipate the next action's flipper set-point
 ANTICIPATE_RATE = 15.0  # deg/s
 OVERSHOOT = 10.0  # cm beyond the largest position any plan state allows
 LATERAL_LIMIT = 120.0  # cm
@@ -99,6 +103,11 @@ class _TargetWatch:
             self.since = t
         return t - self.since
 
+    def last_progress(self, act_index: int, started: float) -> float:
+        """When action ``act_index`` last closed in on a target (its start if it has not been watched): the
+        action time-out counts from there, so a long climb that keeps closing in is not cut short."""
+        return self.since if act_index == self.action else started
+
     def numbers(self, t: float, act_index: int, obs: dict[str, float]) -> dict[str, float] | None:
         """``obs`` while action ``act_index`` is still closing in on its targets, None once it has stalled: a
         refined position the robot cannot get to (a weaker robot stuck at the edge) does not hold the plan up."""
@@ -143,7 +152,8 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
     r_cm = params.track_radius * 100
     abstraction = abstraction or Abstraction(plan.model, rounded={n: r_cm for n in ROUNDED if n in plan.model.index})
     policy = policy or derive_policy(plan, abstraction, values=values)
-    servo = FlipperServo(kp=params.flipper_kp, torque_cap=params.flipper_torque * SERVO_SHARE)
+    servo = FlipperServo(kp=params.flipper_kp, torque_cap=params.flipper_torque * SERVO_SHARE,
+                         hold_cap=params.flipper_torque * HOLD_SHARE)
     chooser = SkillChooser(servo, heading_band=abstraction.bands.get("hd", 2.0))
     names = abstraction.names
     qidx = {n: i for i, n in enumerate(names)}
@@ -222,7 +232,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         if failure is None and progress.update(t, obs, mags) > STUCK_TIME:
             failure = "stuck"
         if failure is None and current < len(policy.actions) and \
-                t - action_started > policy.actions[current].timeout:
+                t - watch.last_progress(current, action_started) > policy.actions[current].timeout:
             failure = f"action time-out (action {policy.actions[current].number})"
         if failure is not None:
             reason = failure

@@ -59,13 +59,18 @@ class FlipperServo:
     kp: float  # N m / rad of the simulated servo
     rate: float = 90.0  # deg/s
     torque_cap: float = 50.0  # N m
+    hold_cap: float | None = None  # N m once the set-point is reached and a load pushes the flipper off it
     command: float | None = None
+    _reached: float | None = None  # the set-point the command last got to
 
     def step(self, target: float, measured: float, dt: float) -> float:
         cmd = measured if self.command is None else self.command
         step = self.rate * dt
         cmd += max(-step, min(step, target - cmd))
-        cap = math.degrees(self.torque_cap / self.kp)
+        if abs(cmd - target) < 1e-9:
+            self._reached = target
+        held = self.hold_cap is not None and self._reached == target
+        cap = math.degrees((self.hold_cap if held else self.torque_cap) / self.kp)
         cmd = max(measured - cap, min(measured + cap, cmd))
         self.command = cmd
         return cmd
