@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..robot import Command
 from .policy import ActionPolicy
@@ -61,7 +61,7 @@ class FlipperServo:
     torque_cap: float = 50.0  # N m
     hold_cap: float | None = None  # N m once the set-point is reached and a load pushes the flipper off it
     command: float | None = None
-    _reached: float | None = None  # the set-point the command last got to
+    _reached: float | None = field(default=None, init=False, repr=False)  # the set-point the command last got to
 
     def step(self, target: float, measured: float, dt: float) -> float:
         cmd = measured if self.command is None else self.command
