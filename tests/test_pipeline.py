@@ -56,7 +56,7 @@ def test_run_cli_bad_input_exits_with_its_code_and_writes_nothing(tmp_path):
 @pytest.mark.slow
 def test_run_learns_when_the_refined_policy_fails(tmp_path):
     """The statics-aware model's 23 cm Approach 1 plan: the refined policy lands too hard after the COM passes
-    the edge (1.2 m/s), and the learner finds set-points that climb (trial 5). (The 20 cm
+    the edge (1.2 m/s), and the learner finds set-points that climb (trial 16). (The 20 cm
     kinematic plan on a weakened robot used to serve; the executor now climbs it at once, or, at the box's
     corner, neither it nor 30 trials of the learner do.)"""
     report = run("negotiator_statics", "forward_approach1", overrides={"h_step": "23 cm"}, learn_budget=30,
