@@ -125,10 +125,9 @@ def function_widths(model: CompiledModel, landmarks: Mapping[str, Sequence[float
                 if not (math.isfinite(xl) and math.isfinite(yl)):
                     continue
                 spread = max(abs(con.fn(xl + d) - yl) for d in (-bands[qx.name], bands[qx.name]))
-                widths = out.setdefault(qy.name, {})
-                if spread > max(bands[qy.name], widths.get(ky, 0.0)):
-                    widths[ky] = spread
-    return {name: w for name, w in out.items() if w}
+                if spread > max(bands[qy.name], out.get(qy.name, {}).get(ky, 0.0)):
+                    out.setdefault(qy.name, {})[ky] = spread
+    return out
 
 
 def direction(rate: float, dead_band: float) -> int:
