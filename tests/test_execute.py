@@ -201,7 +201,7 @@ def test_policy_has_one_finite_action_policy_per_action(plans):
         assert abs(ap.speed) <= 10.0 and -90 <= ap.flipper <= 90 and ap.timeout > ap.expected_duration
         for t in ap.targets:
             assert plan.states[act.end][t.index] == (t.magnitude, t.direction)
-            assert not problem.model.quantities[t.index].control
+            assert not problem.model.quantities[t.index].control or t.name == "hd"
     assert policy.actions[0].targets == []  # the first action is the start state itself
     assert any(ap.speed > 0 for ap in policy.actions)
     assert policy.actions[-1].arrive and policy.actions[-1].arrive[0].name == "pos_x"
@@ -254,6 +254,14 @@ def test_reverse_start_turns_in_place_then_climbs():
     assert s["hd"][0] > 178 and s["hd"][first_drive] < 10  # turned from facing away to facing the step
     assert np.max(np.abs(s["pos_x"][:first_drive])) < 60  # while turning, P stays near its start
     assert r.time_to_goal < 80
+    # every action that changes the heading waits for it: a turn's last state may be a blip of the projections it
+    # swings (sbx: (0, L) -> L -> (0, L)), which alone would end the turn as soon as the heading passed 90 deg
+    hq = problem.model.quantity("hd")
+    turns = [ap for ap in derive_policy(plan).actions
+             if plan.states[ap.end][hq.index][0] != plan.states[max(ap.start - 1, 0)][hq.index][0]]
+    heading = [next(t for t in ap.targets if t.name == "hd") for ap in turns]
+    assert len(heading) == len(turns) >= 2 and heading[-1].magnitude == 0  # the last turn ends facing the step
+    assert not target_met(heading[-1], 1) and target_met(heading[-1], 0)  # at 10 deg it is not over; at fwd it is
 
 
 # Measured (docs/execution.md): the fall-prevention plan sets the front down at < 0.35 m/s. The qualitative-only

@@ -10,7 +10,9 @@ For each action (a maximal run of constant control values, `Plan.actions`):
   interval on the side its direction moves to; kept 2 bands inside the interval so the abstraction sees it there;
   the executor then moves it where the plan has the sums of the flipper angle and a measured quantity: `FlipperLimit`);
 - **end condition**: the plan's last state of the action, ``states[end]``, on the non-control quantities whose
-  value differs from the state before the action (what the action is meant to achieve); with refined numbers, a
+  value differs from the state before the action (what the action is meant to achieve), and on the heading when
+  the action changes it (the heading is a control the robot measures: a turn is over when the heading is
+  reached, not when the projections it moves merely pass their landmarks for a moment); with refined numbers, a
   driving action's position target inside an interval also asks for the refined position (``Target.reach``);
 - **arrive**: an action whose speed is zero but whose end condition needs the robot to move (a position target:
   the quantity ``v`` is the derivative of, or a sum containing it) is the instant the plan *comes to rest* at that
@@ -291,7 +293,7 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
         # --- end condition
         targets = []
         for q in model.quantities:
-            if q.index in controls:
+            if q.index in controls and q.name != hq.name:
                 continue
             (m, d), (mb, db) = state_e[q.index], state_b[q.index]
             if (m, d) != (mb, db):

@@ -176,7 +176,7 @@ def refinement_heights(cells: Sequence[Cell], robots: Sequence[Robot], fine: flo
 
 def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approaches: Sequence[int] = APPROACHES,
         budget: int = BUDGET, refine_boundaries: bool = True, fine: float = 1.0, model: str | Path | None = None,
-        max_horizon: int = 40, max_time: float = 90.0, executor: str = "processes", workers: int = 2,
+        max_horizon: int = 40, max_time: float = 120.0, executor: str = "processes", workers: int = 2,
         scheduler: str | None = None, on_cell: Callable[[Cell], None] | None = None) -> list[Cell]:
     """The envelope over ``heights`` (then, with ``refine_boundaries``, ``fine`` cm steps between each pair of
     grid heights where the outcome changes); cells sorted by robot, approach and height."""
