@@ -164,3 +164,29 @@ def test_a_statics_model_plan_executes_and_climbs():
 
     report = climb("15", model=STATICS)
     assert report.approach.startswith("Approach 1") and report.success
+
+
+def test_agreement_combines_envelopes_and_rejects_a_cell_two_of_them_hold(tmp_path):
+    from typer.testing import CliRunner
+
+    from cpqplan_cli.app import app
+
+    def cell(approach: int, height: float, climbed: bool) -> E.Cell:
+        return E.Cell(robot="default", approach=approach, height=height, plan="plan", transitions=17,
+                      direct=climbed, learnt=None, trials=1 if climbed else None,
+                      reason="" if climbed else "tip-over", statics=True, kinematic=True, plan_seconds=1.0,
+                      wall_seconds=1.0)
+
+    E.write(tmp_path / "a1", [cell(1, 20.0, True), cell(1, 30.0, False)], {"budget": 30})
+    E.write(tmp_path / "a2", [cell(2, 30.0, True), cell(2, 40.0, False)], {"budget": 1})
+    cells = A.load_envelopes([tmp_path / "a1", tmp_path / "a2"])
+    assert [(c.approach, c.height, c.climbed) for c in cells] == [(1, 20.0, True), (1, 30.0, False),
+                                                                  (2, 30.0, True), (2, 40.0, False)]
+    assert A.simulated_boundaries(cells) == {"default": [25.0, 35.0]}  # climbs by 1, then by 2, then none
+    with pytest.raises(ValueError, match="both hold default, Approach 1, 20 cm"):
+        A.load_envelopes([tmp_path / "a1", tmp_path / "a1"])
+    out = tmp_path / "agree"
+    result = CliRunner().invoke(app, ["experiment", "agreement", "--envelope", str(tmp_path / "a1"),
+                                      "--envelope", str(tmp_path / "a1"), "--out", str(out)])
+    assert result.exit_code == 3 and "both hold" in result.output, result.output
+    assert not out.exists()

@@ -165,8 +165,10 @@ def envelope_cmd(
 
 @experiment_app.command("agreement")
 def agreement_cmd(
-    envelope: Annotated[Path, typer.Option(help="An envelope's folder or envelope.json "
-                                                "(from cpqplan experiment envelope).")] = Path("envelope"),
+    envelope: Annotated[list[Path] | None, typer.Option(help="An envelope's folder or envelope.json (from "
+                                                             "cpqplan experiment envelope; default: envelope); "
+                                                             "repeat it to combine envelopes, e.g. one per "
+                                                             "approach.")] = None,
     margin: Annotated[float, typer.Option(min=0, help="Cells this close (cm) to a simulated boundary are "
                                                       "'near' it and left out of the target.")] = 2.0,
     executor: ExecutorOpt = "processes",
@@ -186,10 +188,11 @@ def agreement_cmd(
     from .app import _check_scheduler, _fail
 
     _check_scheduler(executor, scheduler)
+    envelope = envelope or [Path("envelope")]
     try:
-        cells = A.load_cells(envelope)
+        cells = A.load_envelopes(envelope)
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        _fail(ModelError(f"cannot read the envelope: {exc}", source=str(envelope)))
+        _fail(ModelError(f"cannot read the envelope: {exc}", source=", ".join(map(str, envelope))))
     keys = {(c.robot, c.height) for c in cells}
     try:
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -200,7 +203,7 @@ def agreement_cmd(
                              f"{r.robot}, {r.height:g} cm: {r.kinematic.label} / {r.statics.label}")))
     except Exception as exc:
         _fail(exc)
-    A.write(out, rows, {"envelope": str(envelope), "margin": margin})
+    A.write(out, rows, {"envelope": [str(p) for p in envelope], "margin": margin})
     view = Table(title="Planner and physics: the models' answers beside the simulated envelope (green agrees, "
                        "red disagrees, yellow untested)", header_style="bold")
     for col in ("robot", "height (cm)", "kinematic model", "statics-aware model", "simulated", "near a boundary",

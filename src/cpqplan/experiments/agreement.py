@@ -176,6 +176,22 @@ def load_cells(path: Path) -> list[Cell]:
     return cells
 
 
+def load_envelopes(paths: Sequence[Path]) -> list[Cell]:
+    """The cells of one or more envelopes, e.g. an Approach 1 grid with the learner beside an Approach 2 grid
+    without it. A robot, approach and height that two of them both hold is an error: which to believe is the
+    user's call, not this function's."""
+    cells: list[Cell] = []
+    seen: dict[tuple[str, int, float], Path] = {}
+    for path in paths:
+        for c in load_cells(path):
+            key = (c.robot, c.approach, c.height)
+            if key in seen:
+                raise ValueError(f"{seen[key]} and {path} both hold {c.robot}, Approach {c.approach}, {c.height:g} cm")
+            seen[key] = path
+            cells.append(c)
+    return cells
+
+
 def csv_text(rows: Sequence[Row]) -> str:
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
