@@ -13,6 +13,7 @@ from cpqplan import Status
 from cpqplan.engines import cpsat
 from cpqplan.engines.cpsat.reach import Reachability
 from cpqplan.generators import tanks
+from cpqplan.semantics import transitions
 
 ONE = cpsat.SolverOptions(workers=1)
 CASES = [(name, scenario, semantics)
@@ -92,6 +93,31 @@ def test_reachability_bounds_and_proves():
     assert reach.first_goal_layer(40) == 14  # the exact minimum: two transitions per tank, plus two
     result = cpsat.plan_auto(problem, max_horizon=40, options=ONE)
     assert result.plan.length == 14 and [h["horizon"] for h in result.stats["horizons"]] == [14]
+
+
+@pytest.mark.parametrize("name,semantics", [("two_tanks", "bratko"), ("two_tanks", "kuipers"), ("ball", "kuipers")])
+def test_backward_windows_shared_between_horizons_match_their_definition(name, semantics):
+    """Backward steps are reused across horizons (keyed by the forward layer, the parity and the next
+    step's window); each step must still be what the definition gives for its own horizon."""
+    path = cpqplan.shipped_models()[name]
+    scenario = next(iter(cpqplan.load_spec(path).scenarios))
+    problem = cpqplan.load_problem(path, scenario, semantics=semantics)
+    reach = Reachability(problem)
+    qs, space = problem.model.quantities, reach.space
+    for horizon in (3, 4, 8, 16, 9):
+        window = reach.window(horizon)
+        for t in range(horizon + 1):
+            goal = [sorted(v for v in d if x not in problem.goal or problem.goal[x].contains(*v))
+                    for x, d in enumerate(reach.layer(t))]
+            expected = goal if space.propagate(goal, None, space.state_items) is not None else [[] for _ in qs]
+            if t < horizon:
+                expected = [sorted(set(g) | {v for v in reach.layer(t)[x] if any(
+                    w in window[t + 1][x] for w in transitions.successors(v, q.top, semantics, t, q.discrete))})
+                    for x, (q, g) in enumerate(zip(qs, expected, strict=True))]
+                if space.propagate(expected, None, space.state_items) is None:
+                    expected = [[] for _ in qs]
+            assert window[t] == [set(d) for d in expected], (horizon, t)
+    assert len(reach.window(16)) == 17 and reach.window_possible(16)
 
 
 def test_unreachable_goal_is_proven(wall_model):

@@ -33,6 +33,9 @@ class Reachability:
         self.layers: list[Layer] = []
         self.fixpoint: int | None = None  # first t with layer t+1 == layer t
         self._windows: dict[int, list[Layer]] = {}
+        self._keys: list[int] = []  # per step, the first step whose forward layer equals this one's
+        self._goals: dict[int, Layer] = {}  # goal_values by forward layer key
+        self._steps: dict[tuple, Layer] = {}  # backward steps by (layer key, parity, the window ahead)
         if self.space.propagate(doms, None, self.space.state_items) is not None:
             self.layers.append([set(d) for d in doms])
 
@@ -75,27 +78,49 @@ class Reachability:
         return all(all(d) for d in self.window(horizon))
 
     def _backward(self, horizon: int) -> list[Layer]:
-        p, qs = self.problem, self.problem.model.quantities
-        window = [[set(d) for d in self.layer(t)] for t in range(horizon + 1)]
-
-        def goal_values(t: int) -> list[list[Value]]:
-            doms = [sorted(v for v in d if x not in p.goal or p.goal[x].contains(*v)) for x, d in enumerate(window[t])]
-            return doms if self.space.propagate(doms, None, self.space.state_items) is not None else [[] for _ in qs]
-
-        last = goal_values(horizon)
-        window[horizon] = [set(d) for d in last]
+        window: list[Layer] = [[] for _ in range(horizon + 1)]
+        window[horizon] = self._goal_values(horizon)
         for t in range(horizon - 1, -1, -1):
-            ahead = window[t + 1]
-            goal = goal_values(t)
+            window[t] = self._back_step(t, window[t + 1])
+        return window
+
+    def _key(self, t: int) -> int:
+        """Equal forward layers share a key: once the layers saturate, every later step has the same, so
+        the backward steps of all horizons are computed once (they depend on nothing else)."""
+        while len(self._keys) <= t:
+            n = len(self._keys)
+            same = n > 0 and self.layer(n) == self.layer(n - 1)
+            self._keys.append(self._keys[-1] if same else n)
+        return self._keys[t]
+
+    def _goal_values(self, t: int) -> Layer:
+        """Step t's values that satisfy the goal (a latched plan may end there)."""
+        key = self._key(t)
+        if key not in self._goals:
+            p = self.problem
+            doms = [sorted(v for v in d if x not in p.goal or p.goal[x].contains(*v))
+                    for x, d in enumerate(self.layer(t))]
+            if self.space.propagate(doms, None, self.space.state_items) is None:
+                doms = [[] for _ in doms]
+            self._goals[key] = [set(d) for d in doms]
+        return self._goals[key]
+
+    def _back_step(self, t: int, ahead: Layer) -> Layer:
+        """Step t's values that satisfy the goal or have a successor in step t + 1's window ``ahead``."""
+        p = self.problem
+        parity = t % 2 if p.semantics == "kuipers" else 0
+        key = (self._key(t), parity, tuple(frozenset(d) for d in ahead))
+        if key not in self._steps:
+            goal = self._goal_values(t)
             doms = []
-            for x, (q, values) in enumerate(zip(qs, window[t], strict=True)):
-                keep = set(goal[x]) | {v for v in values if any(
+            for x, (q, values) in enumerate(zip(p.model.quantities, self.layer(t), strict=True)):
+                keep = goal[x] | {v for v in values if any(
                     w in ahead[x] for w in transitions.successors(v, q.top, p.semantics, t, q.discrete))}
                 doms.append(sorted(keep))
             if self.space.propagate(doms, None, self.space.state_items) is None:
-                doms = [[] for _ in qs]
-            window[t] = [set(d) for d in doms]
-        return window
+                doms = [[] for _ in doms]
+            self._steps[key] = [set(d) for d in doms]
+        return self._steps[key]
 
     def _stable(self, layer: Layer) -> bool:
         """Under kuipers the tables alternate: a fixpoint needs two equal layers in a row."""
