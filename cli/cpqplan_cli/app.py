@@ -7,23 +7,22 @@ bad input exits 2 (usage), 3 (model), 4 (problem) or 5 (plan file); an INVALID p
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
 import traceback
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated
 
 import typer
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from cpqplan.errors import CpqplanError, ProblemError
+from cpqplan.errors import CpqplanError, ModelError, OutputError, PlanFileError
 from cpqplan.status import Status
 
 from . import render
+from .output import output_file, write_json, write_text
 
 INVALID_PLAN_EXIT = 6
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -93,6 +92,8 @@ def _overrides(items: list[str] | None) -> dict[str, str]:
 
 
 def _fail(exc: BaseException) -> None:
+    if isinstance(exc, OSError):  # a file the library writes (rollouts, plots, reports)
+        exc = OutputError(exc.strerror or str(exc), source=exc.filename and str(exc.filename))
     if isinstance(exc, CpqplanError):
         errors.print(f"[bold red]{exc.kind}:[/bold red] {escape(exc.message())}", highlight=False, soft_wrap=True)
         code = exc.exit_code
@@ -109,23 +110,10 @@ def _load(model: str, scenario: str | None, problem: Path | None, overrides: dic
     from cpqplan.model.problem import load_problem
     from cpqplan.shipped import resolve_model
 
-    try:
-        path, label = resolve_model(model)
-    except KeyError as exc:
-        raise ProblemError(exc.args[0], field="MODEL") from exc
+    path, label = resolve_model(model)
     return load_problem(path, scenario, problem_file=problem, overrides=overrides,
                         semantics=semantics.value if semantics else None, quantitative=quantitative,
                         horizon=horizon, source=label)
-
-
-def _write_json(path: Path, data: Any) -> None:
-    """Write atomically, so a failed run leaves no partial file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(data, fh, indent=2)
-        fh.write("\n")
-    os.replace(tmp, path)
 
 
 @app.command("models")
@@ -213,7 +201,8 @@ def plan_cmd(
     max_memory: Annotated[float | None, typer.Option(
         min=1, help="astar/bfs: peak memory budget in MiB (status MEMOUT).")] = None,
     verbose: Annotated[bool, typer.Option("--verbose", help="cpsat: print the solver's search log.")] = False,
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write the plan JSON here.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", callback=output_file,
+                                             help="Write the plan JSON here.")] = None,
     validate: Annotated[bool, typer.Option(
         "--validate", help="Check the plan with the independent validator.")] = False,
     as_json: JsonOpt = False,
@@ -239,7 +228,9 @@ def plan_cmd(
                        heuristic=heuristic.value, qmd=qmd.value, min_actions=min_actions, gentle=gentle,
                        closest=closest, workers=workers, seed=seed, timeout=timeout, max_expansions=max_expansions,
                        max_memory_mb=max_memory, verbose=verbose, transitions=transitions)
-        verdict = validate_plan(prob, result.plan) if (validate and result.plan is not None) else None
+        verdict = None
+        if validate and result.plan is not None:  # a closest approach is checked as a trajectory
+            verdict = validate_plan(prob, result.plan, reach_goal=not result.stats.get("closest_approach", False))
         plans = []
         if (enumerate_all or count) and result.plan is not None:
             number, plans = cpsat.count_plans(prob, result.plan.length, collect=enumerate_all,
@@ -270,7 +261,10 @@ def plan_cmd(
                      + escape(str(verdict)))
         raise typer.Exit(Status.INTERNAL_ERROR.exit_code)
     if out is not None and result.plan is not None:
-        _write_json(out, data)
+        try:
+            write_json(out, data)
+        except OutputError as exc:
+            _fail(exc)
     raise typer.Exit(result.status.exit_code)
 
 
@@ -318,15 +312,25 @@ def validate_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Check a plan file against a model: VALID, or INVALID with the first broken rule (exit 6)."""
+    from cpqplan.model.compiled import compile_model
+    from cpqplan.model.loader import load_spec
     from cpqplan.plan import read_plan_file
+    from cpqplan.shipped import resolve_model
     from cpqplan.validate import validate_plan
 
     try:
         data = read_plan_file(plan_file)
+        if data.get("set"):  # the parameters the plan was made with must fit the model on their own
+            path, label = resolve_model(model)
+            try:
+                compile_model(load_spec(path, source=label), data["set"], source=label)
+            except ModelError as exc:
+                raise PlanFileError(f"its parameters do not fit {label}", source=str(plan_file), field="set",
+                                    details=[exc.message()]) from exc
         overrides = {**data.get("set", {}), **_overrides(set_)}
         semantics = SemanticsChoice(data["semantics"]) if data.get("semantics") in ("bratko", "kuipers") else None
-        prob = _load(model, scenario or data.get("scenario"), problem, overrides, semantics,
-                     bool(data.get("quantitative", True)))
+        from_plan = None if problem is not None else data.get("scenario")
+        prob = _load(model, scenario or from_plan, problem, overrides, semantics, bool(data.get("quantitative", True)))
         verdict = validate_plan(prob, data)
     except typer.BadParameter:
         raise
@@ -356,8 +360,9 @@ def sweep_cmd(
     jobs: Annotated[int | None, typer.Option(min=1, help="Parallel processes (default: all cores).")] = None,
     workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers per job.")] = 1,
     timeout: Annotated[float | None, typer.Option(min=0, help="Seconds per solve.")] = None,
-    csv_out: Annotated[Path | None, typer.Option("--csv", help="Write the rows as CSV.")] = None,
-    plot_out: Annotated[Path | None, typer.Option("--plot", help="Plot solve time and status against horizon.")] = None,
+    csv_out: Annotated[Path | None, typer.Option("--csv", callback=output_file, help="Write the rows as CSV.")] = None,
+    plot_out: Annotated[Path | None, typer.Option("--plot", callback=output_file,
+                                                  help="Plot solve time and status against horizon.")] = None,
     executor: ExecutorOpt = "processes",
     scheduler: SchedulerOpt = None,
     as_json: JsonOpt = False,
@@ -380,7 +385,10 @@ def sweep_cmd(
         sets[name.strip()] = [v.strip() for v in rest.split(",") if v.strip()]
     try:
         path, label = resolve_model(model)
-        _load(model, scenario, None, {k: v[0] for k, v in sets.items()}, semantics, quantitative)  # fail early
+        first = {k: v[0] for k, v in sets.items()}
+        for name, choices in sets.items():  # fail early: every value, each beside the others' first
+            for value in choices:
+                _load(model, scenario, None, {**first, name: value}, semantics, quantitative)
         rows = sweep(path, values, sets=sets, scenario=scenario, engine=engine.value, jobs=jobs, workers=workers,
                      timeout=timeout, semantics=semantics.value if semantics else None, quantitative=quantitative,
                      progress=not as_json, executor=executor, scheduler=scheduler)
@@ -406,7 +414,7 @@ def sweep_cmd(
 def import_aspqsim_cmd(
     db: Annotated[Path, typer.Argument(help="ASPQSIM database facts (db_NAME.lp).")],
     goals: Annotated[Path, typer.Argument(help="ASPQSIM initial state and goal facts (goals_NAME.lp).")],
-    out: Annotated[Path, typer.Option("--out", "-o", help="The cpqplan model file to write.")],
+    out: Annotated[Path, typer.Option("--out", "-o", callback=output_file, help="The cpqplan model file to write.")],
 ) -> None:
     """Convert an ASPQSIM model into a cpqplan model (kuipers semantics)."""
     from cpqplan.importers.aspqsim import import_aspqsim
@@ -417,10 +425,9 @@ def import_aspqsim_cmd(
         spec = import_aspqsim(db, goals)
         compile_model(spec, source=str(db))  # the result must load
         text = dump_yaml(spec)
+        write_text(out, text)
     except Exception as exc:
         _fail(exc)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
     console.print(f"wrote {out}: {len(spec.quantities)} quantities, {len(spec.rules)} rules", highlight=False)
 
 
@@ -428,7 +435,7 @@ def import_aspqsim_cmd(
 def generate_cmd(
     family: Annotated[str, typer.Argument(help="Model family: tanks (the N-tank cascade).")],
     size: Annotated[int, typer.Argument(min=1, help="Its size (number of tanks).")],
-    out: Annotated[Path, typer.Option("--out", "-o", help="The model file to write.")],
+    out: Annotated[Path, typer.Option("--out", "-o", callback=output_file, help="The model file to write.")],
     quantitative: Annotated[bool, typer.Option("--quantitative/--qualitative",
                                                help="The scenario's numeric layer.")] = False,
 ) -> None:
@@ -438,8 +445,10 @@ def generate_cmd(
 
     if family != "tanks":
         raise typer.BadParameter(f"unknown family {family!r} (known: tanks)", param_hint="FAMILY")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(dump_yaml(tanks(size, quantitative=quantitative)))
+    try:
+        write_text(out, dump_yaml(tanks(size, quantitative=quantitative)))
+    except OutputError as exc:
+        _fail(exc)
     console.print(f"wrote {out}", highlight=False)
 
 

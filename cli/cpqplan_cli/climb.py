@@ -10,6 +10,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from .output import output_file, output_folder, write_json
+
 console = Console()
 EXECUTION_FAILED = 7  # the plan was executed and the robot did not reach the goal (README, exit codes)
 
@@ -21,11 +23,14 @@ def climb_cmd(
                                                help="Plan with the numeric layer (or qualitatively only).")] = True,
     refine_plan: Annotated[bool, typer.Option("--refine/--no-refine",
                                               help="Refine the plan's numbers (cvxpy) before executing.")] = True,
-    video: Annotated[Path | None, typer.Option(help="Write a video of the rollout here: .gif, or .mp4 where ffmpeg "
-                                                    "is installed (headless rendering).")] = None,
-    plot: Annotated[Path | None, typer.Option(help="Write a plot of the rollout here (PNG).")] = None,
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write plan.json, rollout.csv, rollout.json "
-                                              "and summary.json into this folder.")] = None,
+    video: Annotated[Path | None, typer.Option(
+        callback=output_file, help="Write a video of the rollout here: .gif, or .mp4 where ffmpeg is installed "
+                                   "(headless rendering).")] = None,
+    plot: Annotated[Path | None, typer.Option(callback=output_file,
+                                              help="Write a plot of the rollout here (PNG).")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", callback=output_folder,
+                                             help="Write plan.json, rollout.csv, rollout.json and summary.json "
+                                                  "into this folder.")] = None,
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
     workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: deterministic, the same plan every "
                                                      "run).")] = 1,
@@ -57,19 +62,18 @@ def climb_cmd(
         with console.status("planning, refining, executing...", spinner="dots"):
             report = climb(step_height, start=start, quantitative=quantitative, model=model, workers=workers,
                            max_horizon=max_horizon, refine_plan=refine_plan, max_time=max_time, record=video)
+        summary = report.summary()
+        if out is not None:
+            if report.plan is not None:
+                write_json(out / "plan.json", report.plan.to_dict(report.status))
+            if report.rollout is not None:
+                report.rollout.to_csv(out / "rollout.csv")
+                report.rollout.to_json(out / "rollout.json")
+            write_json(out / "summary.json", summary)
+        if plot is not None and report.rollout is not None:
+            report.rollout.plot(plot)
     except Exception as exc:
         _fail(exc)
-    summary = report.summary()
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        if report.plan is not None:
-            (out / "plan.json").write_text(json.dumps(report.plan.to_dict(report.status), indent=2) + "\n")
-        if report.rollout is not None:
-            report.rollout.to_csv(out / "rollout.csv")
-            report.rollout.to_json(out / "rollout.json")
-        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    if plot is not None and report.rollout is not None:
-        report.rollout.plot(plot)
     if as_json:
         console.print_json(json.dumps(summary))
     else:

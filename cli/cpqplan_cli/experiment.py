@@ -11,6 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 from .app import ExecutorOpt, SchedulerOpt
+from .output import output_folder, write_json, write_text
 
 experiment_app = typer.Typer(no_args_is_help=True, help="Reproduce the seed paper's experiments.")
 console = Console()
@@ -18,8 +19,8 @@ console = Console()
 
 @experiment_app.command("table2")
 def table2_cmd(
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write table2.md and table2.json into this "
-                                              "folder.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", callback=output_folder,
+                                             help="Write table2.md and table2.json into this folder.")] = None,
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model (default: the shipped "
                                                     "negotiator_step).")] = None,
     workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: deterministic, ties broken the same way "
@@ -40,13 +41,12 @@ def table2_cmd(
                 status.update(f"planned {row.config.name} ({row.seconds:.1f} s)")
             rows = run_table2(model=model, workers=workers, max_horizon=max_horizon, astar_timeout=astar_timeout,
                               on_row=progress)
+        data = {"format": "cpqplan.table2", "rows": [r.as_dict() for r in rows]}
+        if out is not None:
+            write_text(out / "table2.md", markdown(rows))
+            write_json(out / "table2.json", data)
     except Exception as exc:
         _fail(exc)
-    data = {"format": "cpqplan.table2", "rows": [r.as_dict() for r in rows]}
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "table2.md").write_text(markdown(rows))
-        (out / "table2.json").write_text(json.dumps(data, indent=2) + "\n")
     if as_json:
         console.print_json(json.dumps(data))
         return
@@ -75,8 +75,8 @@ def table2_cmd(
 
 @experiment_app.command("table5")
 def table5_cmd(
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write table5.md and table5.json into this "
-                                              "folder.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", callback=output_folder,
+                                             help="Write table5.md and table5.json into this folder.")] = None,
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model (default: the shipped "
                                                     "negotiator_step).")] = None,
     engines: Annotated[str, typer.Option(help="Comma-separated engines: cpsat, astar.")] = "cpsat,astar",
@@ -107,12 +107,11 @@ def table5_cmd(
                 progress.update(task, advance=1, description=f"{cell.row.name} {cell.key} {cell.engine}")
             table = run_table5(model=model, engines=chosen, rows=rows, workers=workers, max_horizon=max_horizon,
                                astar_timeout=astar_timeout, astar_memory_mb=astar_memory, on_cell=advance)
+        if out is not None:
+            write_text(out / "table5.md", markdown(table))
+            write_json(out / "table5.json", table.as_dict())
     except Exception as exc:
         _fail(exc)
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "table5.md").write_text(markdown(table))
-        (out / "table5.json").write_text(json.dumps(table.as_dict(), indent=2) + "\n")
     if as_json:
         console.print_json(json.dumps(table.as_dict()))
         return
@@ -139,8 +138,8 @@ def heights_cmd(
                                                       "planned 1 cm either side).")] = 5.0,
     f_length: Annotated[float, typer.Option(min=1, help="Flipper length, cm.")] = 30.0,
     b_length: Annotated[float, typer.Option(min=1, help="Base length, cm.")] = 60.0,
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write heights.csv, heights.json and "
-                                              "heights.png into this folder.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", callback=output_folder, help="Write heights.csv, "
+                                             "heights.json and heights.png into this folder.")] = None,
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
     workers: Annotated[int, typer.Option(min=1, help="CP-SAT workers (1: deterministic).")] = 1,
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried (the 'no plan' bound).")] = 40,
@@ -167,14 +166,13 @@ def heights_cmd(
             rows = sweep(heights, geometry, model=model, workers=workers, max_horizon=max_horizon,
                          on_row=lambda r: progress.update(task, advance=1, description=f"{r.height:g} cm"),
                          executor=executor, jobs=jobs, scheduler=scheduler)
+        if out is not None:
+            write_text(out / "heights.csv", csv_text(rows))
+            write_json(out / "heights.json", {"format": "cpqplan.heights", "geometry": geometry.__dict__,
+                                              "rows": [r.as_dict() for r in rows]})
+            plot(rows, geometry, out / "heights.png")
     except Exception as exc:
         _fail(exc)
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "heights.csv").write_text(csv_text(rows))
-        (out / "heights.json").write_text(json.dumps({"format": "cpqplan.heights", "geometry": geometry.__dict__,
-                                                      "rows": [r.as_dict() for r in rows]}, indent=2) + "\n")
-        plot(rows, geometry, out / "heights.png")
     t = geometry.thresholds
     view = Table(title=f"Step heights (F = {f_length:g} cm, L = {b_length:g} cm; thresholds "
                        f"{t.fall_prevention_above:g}, {t.approach1_up_to:g}, {t.approach2_up_to:g} cm)",

@@ -69,7 +69,8 @@ def print_result(console: Console, result: PlanResult) -> None:
         detail = f"expanded {stats['expanded']}  generated {stats['generated']}"
     else:
         tried = ", ".join(str(h["horizon"]) for h in stats.get("horizons", [])) or str(stats.get("horizon"))
-        detail = f"horizons {tried}  branches {stats.get('branches')}  conflicts {stats.get('conflicts')}"
+        counts = "".join(f"  {k} {stats[k]}" for k in ("branches", "conflicts") if stats.get(k) is not None)
+        detail = f"horizons {tried}{counts}"
         parts = stats.get("objective", {})
         if len(parts) > 1:
             detail += "  objective " + ", ".join(f"{k} {v}" for k, v in parts.items())

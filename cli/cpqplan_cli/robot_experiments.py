@@ -11,6 +11,7 @@ from rich.table import Table
 
 from .app import ExecutorOpt, SchedulerOpt
 from .experiment import experiment_app
+from .output import output_folder
 
 console = Console()
 
@@ -27,8 +28,9 @@ def learning_cmd(
     executor: ExecutorOpt = "processes",
     jobs: Annotated[int, typer.Option(min=1, help="Learner runs at once (local processes).")] = 2,
     scheduler: SchedulerOpt = None,
-    out: Annotated[Path, typer.Option("--out", "-o", help="Folder for runs.jsonl (resumed if present), "
-                                      "learning.csv, learning.json and learning.png.")] = Path("learning"),
+    out: Annotated[Path, typer.Option("--out", "-o", callback=output_folder,
+                                      help="Folder for runs.jsonl (resumed if present), learning.csv, "
+                                           "learning.json and learning.png.")] = Path("learning"),
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
 ) -> None:
     """With the plan against without: trials to the first success on perturbed robots (docs/learning.md)."""
@@ -64,12 +66,12 @@ def learning_cmd(
                 progress.update(task, advance=1, description=f"{r.height} cm {r.arm} seed {r.seed}: {got}")
             runs = L.run(config, reports, executor=executor, workers=jobs, scheduler=scheduler, log=log,
                          on_run=advance)
+        summaries = L.summarise(runs)
+        plans = {h: {"approach": r.approach, "transitions": r.plan.length, "actions": len(r.plan.actions()),
+                     "plan_seconds": round(r.plan_seconds, 2)} for h, r in reports.items()}
+        L.write(out, config, runs, summaries, {"plans": plans, "executor": executor, "jobs": jobs}, source)
     except Exception as exc:
         _fail(exc)
-    summaries = L.summarise(runs)
-    plans = {h: {"approach": r.approach, "transitions": r.plan.length, "actions": len(r.plan.actions()),
-                 "plan_seconds": round(r.plan_seconds, 2)} for h, r in reports.items()}
-    L.write(out, config, runs, summaries, {"plans": plans, "executor": executor, "jobs": jobs}, source)
     verdicts = L.verdicts(summaries, budget)
     view = Table(title=f"Learning on perturbed robots: {seeds} seeds, budget {budget} trials, {chains} chains",
                  header_style="bold")
@@ -105,8 +107,9 @@ def envelope_cmd(
     executor: ExecutorOpt = "processes",
     jobs: Annotated[int, typer.Option(min=1, help="Cells at once (local processes).")] = 2,
     scheduler: SchedulerOpt = None,
-    out: Annotated[Path, typer.Option("--out", "-o", help="Folder for envelope.csv, envelope.json and "
-                                      "envelope.png.")] = Path("envelope"),
+    out: Annotated[Path, typer.Option("--out", "-o", callback=output_folder,
+                                      help="Folder for envelope.csv, envelope.json and envelope.png.")]
+    = Path("envelope"),
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
 ) -> None:
     """Where the simulated robot climbs, per approach and robot (docs/experiments/envelope.md)."""
@@ -140,10 +143,10 @@ def envelope_cmd(
                           on_cell=lambda c: progress.update(task, advance=1, description=(
                               f"{c.robot}, Approach {c.approach}, {c.height:g} cm: "
                               f"{'climbed' if c.climbed else c.reason or c.plan}")))
+        E.write(out, cells, {"budget": budget, "grid": heights, "fine": fine, "robots": chosen,
+                             "approaches": [int(a) for a in picked]}, source)
     except Exception as exc:
         _fail(exc)
-    E.write(out, cells, {"budget": budget, "grid": heights, "fine": fine, "robots": chosen,
-                         "approaches": [int(a) for a in picked]}, source)
     view = Table(title=f"Simulated envelope (budget {budget} trials per cell)", header_style="bold")
     for col in ("robot", "approach", "climbed (cm)", "statics limit (cm)", "kinematic limit (cm)", "boundaries"):
         view.add_column(col)
@@ -174,7 +177,8 @@ def agreement_cmd(
     executor: ExecutorOpt = "processes",
     jobs: Annotated[int, typer.Option(min=1, help="Plans at once (local processes).")] = 2,
     scheduler: SchedulerOpt = None,
-    out: Annotated[Path, typer.Option("--out", "-o", help="Folder for agreement.csv and agreement.json.")]
+    out: Annotated[Path, typer.Option("--out", "-o", callback=output_folder,
+                                      help="Folder for agreement.csv and agreement.json.")]
     = Path("agreement"),
 ) -> None:
     """The kinematic and the statics-aware model against the simulated envelope (docs/experiments/agreement.md).
@@ -201,9 +205,9 @@ def agreement_cmd(
             rows = A.run(cells, margin=margin, executor=executor, workers=jobs, scheduler=scheduler,
                          on_row=lambda r: progress.update(task, advance=1, description=(
                              f"{r.robot}, {r.height:g} cm: {r.kinematic.label} / {r.statics.label}")))
+        A.write(out, rows, {"envelope": [str(p) for p in envelope], "margin": margin})
     except Exception as exc:
         _fail(exc)
-    A.write(out, rows, {"envelope": [str(p) for p in envelope], "margin": margin})
     view = Table(title="Planner and physics: the models' answers beside the simulated envelope (green agrees, "
                        "red disagrees, yellow untested)", header_style="bold")
     for col in ("robot", "height (cm)", "kinematic model", "statics-aware model", "simulated", "near a boundary",

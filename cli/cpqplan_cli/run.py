@@ -11,6 +11,7 @@ from rich.console import Console
 
 from .app import JsonOpt, ModelArg, QuantOpt, ScenarioOpt, SetOpt, _fail, _overrides
 from .climb import EXECUTION_FAILED
+from .output import output_folder
 
 console = Console()
 
@@ -20,7 +21,7 @@ def run_cmd(
     scenario: ScenarioOpt = None,
     set_: SetOpt = None,
     quantitative: QuantOpt = None,
-    out: Annotated[Path, typer.Option("--out", "-o", help="The report folder.")] = Path("run"),
+    out: Annotated[Path, typer.Option("--out", "-o", callback=output_folder, help="The report folder.")] = Path("run"),
     perturb: Annotated[int | None, typer.Option(help="Execute on a robot perturbed by this seed (friction, centre "
                                                      "of mass, flipper torque; docs/learning.md).")] = None,
     learn_budget: Annotated[int, typer.Option(min=0, help="Learner's trial budget if the refined policy fails "

@@ -46,3 +46,10 @@ class PlanFileError(CpqplanError):
 
     exit_code = 5
     kind = "plan file error"
+
+
+class OutputError(CpqplanError):
+    """An output file or folder cannot be written (permissions, a file in the way, a full disk)."""
+
+    exit_code = 8
+    kind = "output error"

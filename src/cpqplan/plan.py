@@ -139,6 +139,10 @@ def read_plan_file(path: str | Path) -> dict[str, Any]:
                             source=str(path), field="version")
     if not isinstance(data.get("states"), list) or not data["states"]:
         raise PlanFileError("the plan has no states", source=str(path), field="states")
+    overrides = data.get("set", {})
+    if not isinstance(overrides, dict) or not all(isinstance(v, str | int | float) for v in overrides.values()):
+        raise PlanFileError("must map parameter names to values (e.g. {\"h\": \"20 cm\"})", source=str(path),
+                            field="set")
     return data
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .errors import ProblemError
+
 _PACKAGED = Path(__file__).parent / "shipped_models"
 _CHECKOUT = Path(__file__).resolve().parents[2] / "models"
 
@@ -31,8 +33,12 @@ def negotiator_model(model: str | Path | None = None) -> Path:
 
 
 def resolve_model(ref: str) -> tuple[Path, str]:
-    """A model argument (a file path, or a shipped model's name) as (path, name for messages)."""
+    """A model argument (a file path, or a shipped model's name) as (path, name for messages); an unknown
+    name is a ProblemError (exit 4) naming the shipped models."""
     path = Path(ref)
     if path.suffix in (".yaml", ".yml") or path.exists():
         return path, ref
-    return shipped_model(ref), f"{ref} (shipped model)"
+    try:
+        return shipped_model(ref), f"{ref} (shipped model)"
+    except KeyError as exc:
+        raise ProblemError(exc.args[0], field="MODEL") from exc

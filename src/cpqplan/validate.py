@@ -262,7 +262,8 @@ def _same_pair(a: C.Constraint, b: C.Constraint) -> bool:
     return isinstance(a, C.Constant) and isinstance(b, C.Constant) and a.x[1] == b.x[1]
 
 
-def _check(problem: Problem, states: list[tuple[V, ...]], witnesses: list[tuple[int, ...]] | None) -> None:
+def _check(problem: Problem, states: list[tuple[V, ...]], witnesses: list[tuple[int, ...]] | None,
+           reach_goal: bool = True) -> None:
     model = problem.model
     active_all: list[list[C.Constraint]] = []
     sometime_seen = [False] * len(problem.sometime)
@@ -315,29 +316,30 @@ def _check(problem: Problem, states: list[tuple[V, ...]], witnesses: list[tuple[
         if not vs.contains(*states[0][q]):
             raise _Broken("initial", 0, f"{model.quantities[q].name} does not match the initial state")
     last = len(states) - 1
-    if not all(vs.contains(*states[last][q]) for q, vs in problem.goal.items()):
+    if reach_goal and not all(vs.contains(*states[last][q]) for q, vs in problem.goal.items()):
         raise _Broken("goal", last, "the last state does not satisfy the goal")
-    if not all(sometime_seen):
+    if reach_goal and not all(sometime_seen):
         raise _Broken("path", last, "a sometime condition never held")
-    if problem.semantics == "kuipers" and last % 2 == 1:
+    if reach_goal and problem.semantics == "kuipers" and last % 2 == 1:
         raise _Broken("goal", last, "under kuipers a plan ends on a time-point (an even state index)")
     if witnesses is not None:
         _witness_ok(model, states, witnesses, active_all)
 
 
 def validate_states(problem: Problem, states: list[tuple[V, ...]],
-                    witnesses: list[tuple[int, ...]] | None = None) -> Verdict:
+                    witnesses: list[tuple[int, ...]] | None = None, *, reach_goal: bool = True) -> Verdict:
+    """``reach_goal`` False checks a trajectory that need not end in the goal (a closest approach)."""
     try:
-        _check(problem, states, witnesses)
+        _check(problem, states, witnesses, reach_goal)
     except _Broken as broken:
         return broken.verdict
     return Verdict(True)
 
 
-def validate_plan(problem: Problem, plan: Plan | dict[str, Any]) -> Verdict:
+def validate_plan(problem: Problem, plan: Plan | dict[str, Any], *, reach_goal: bool = True) -> Verdict:
     """VALID, or INVALID with the first broken rule. Accepts a Plan or a plan file's JSON."""
     if isinstance(plan, Plan):
-        return validate_states(problem, plan.states, plan.witnesses)
+        return validate_states(problem, plan.states, plan.witnesses, reach_goal=reach_goal)
     try:
         states = states_from_dict(problem.model, plan)
         witnesses = None
@@ -349,4 +351,4 @@ def validate_plan(problem: Problem, plan: Plan | dict[str, Any]) -> Verdict:
         return broken.verdict
     except (KeyError, TypeError, ValueError) as exc:
         return Verdict(False, "format", None, f"bad witness values: {exc}")
-    return validate_states(problem, states, witnesses)
+    return validate_states(problem, states, witnesses, reach_goal=reach_goal)

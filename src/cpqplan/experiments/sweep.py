@@ -112,6 +112,7 @@ def write_csv(rows: Sequence[SweepRow], path: str | Path) -> None:
     fields: list[str] = []
     for row in flat:
         fields += [k for k in row if k not in fields]
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=fields)
         writer.writeheader()
@@ -146,5 +147,6 @@ def plot(rows: Sequence[SweepRow], path: str | Path, title: str = "") -> None:
     ax.set_title(title or "sweep")
     ax.legend(fontsize=8)
     fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -242,14 +242,19 @@ class _Importer:
                 Constraint(kind=kind, args=tuple(args), corr=tuple(corr.get(rid, ())))]))
         return rules, forbidden
 
-    def scenario(self) -> Scenario:
+    def scenario(self, known: set[str]) -> Scenario:
+        """The goals file's initial state and goal over the ``known`` quantities."""
         def values(kind: str) -> dict[str, str]:
             out = {}
             for term, where in self.facts[kind]:
                 try:
-                    out[_atom(term.args[0])] = f"{_mag(term.args[1])}/{_atom(term.args[2])}"
+                    name = _atom(term.args[0])
+                    out[name] = f"{_mag(term.args[1])}/{_atom(term.args[2])}"
                 except ValueError as exc:
                     raise self.fail(where, str(exc)) from exc
+                if name not in known:
+                    raise self.fail(where, f"{kind} names an unknown quantity {name!r} (the db declares "
+                                           f"{', '.join(sorted(known))})")
             return out
 
         return Scenario(name="goal", doc="initial state and goal from the goals file", initial=values("init"),
@@ -270,9 +275,10 @@ def import_aspqsim(db: str | Path, goals: str | Path) -> Model:
     """The cpqplan model of an ASPQSIM db/goals pair (raises ModelError naming the line on bad input)."""
     imp = _Importer(Path(db), Path(goals))
     rules, forbidden = imp.rules()
-    scenario = imp.scenario()
+    quantities = imp.quantities()
+    scenario = imp.scenario(set(quantities))
     return Model(name=imp.name, doc=f"imported from ASPQSIM facts {Path(db).name} and {Path(goals).name}",
-                 quantities=imp.quantities(), rules=rules, forbidden=forbidden,
+                 quantities=quantities, rules=rules, forbidden=forbidden,
                  scenarios={"goal": scenario}, default_scenario="goal")
 
 

@@ -9,29 +9,31 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from ..errors import ModelError
+from ..errors import CpqplanError, ModelError
 from .compiled import CompiledModel, compile_model
 from .spec import Model, Value
 
 MERGED_BY_NAME = ("parameters", "quantities", "conditions", "scenarios")
 
 
-def read_yaml(path: Path, source: str | None = None) -> dict[str, Any]:
-    """The YAML mapping in ``path``; errors name the file as ``source`` (default: the path as given)."""
+def read_yaml(path: Path, source: str | None = None, *, error: type[CpqplanError] = ModelError,
+              what: str = "a model file must be a YAML mapping (name:, quantities:, rules:, ...)") -> dict[str, Any]:
+    """The YAML mapping in ``path``; errors (``error``, a model error unless the file is something else)
+    name the file as ``source`` (default: the path as given), and ``what`` says what the file must hold."""
     source = source or str(path)
     try:
         text = path.read_text()
     except OSError as exc:
-        raise ModelError(f"cannot read the file: {exc.strerror}", source=source) from exc
+        raise error(f"cannot read the file: {exc.strerror}", source=source) from exc
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
         reason = getattr(exc, "problem", None) or str(exc)
-        raise ModelError(f"malformed YAML: {reason}", source=source, field=where) from exc
+        raise error(f"malformed YAML: {reason}", source=source, field=where) from exc
     if not isinstance(data, dict):
-        raise ModelError("a model file must be a YAML mapping (name:, quantities:, rules:, ...)", source=source)
+        raise error(what, source=source)
     return data
 
 

@@ -97,39 +97,53 @@ class Problem:
     horizon: int | None = None
     scenario: str | None = None
     spec: Scenario = field(default_factory=Scenario)
+    overrides: Mapping[str, Value] = field(default_factory=dict)  # the parameters set (scenario and caller)
+    origin: str | None = None  # the problem file, when the scenario came from one
+
+    def where(self, part: str) -> tuple[str | None, str]:
+        """(file, field) naming ``part`` of this problem (e.g. "initial") in error messages."""
+        if self.origin:
+            return self.origin, part
+        return self.model.source, f"scenarios.{self.scenario}.{part}" if self.scenario else part
 
     def goal_holds(self, state: tuple[tuple[int, int], ...]) -> bool:
         return all(vs.contains(*state[i]) for i, vs in self.goal.items())
 
 
 def build_problem(model: CompiledModel, scenario: Scenario, *, semantics: Semantics | None = None,
-                  quantitative: bool | None = None, horizon: int | None = None) -> Problem:
-    """Resolve a scenario against a compiled model; raises ProblemError naming field and reason."""
-    source = model.source
-    label = f"scenarios.{scenario.name}" if scenario.name else "problem"
+                  quantitative: bool | None = None, horizon: int | None = None,
+                  overrides: Mapping[str, Value] | None = None, origin: str | None = None) -> Problem:
+    """Resolve a scenario against a compiled model; raises ProblemError naming field and reason.
+    ``overrides`` are the parameters the model was compiled with (default: the scenario's ``set``), which
+    plan files record; ``origin`` is the problem file the scenario came from, which errors then name."""
+    source = origin or model.source
+    label = "" if origin else f"scenarios.{scenario.name}" if scenario.name else "problem"
+
+    def at(*parts: str) -> str:
+        return ".".join(part for part in (label, *parts) if part)
 
     def values(mapping: Mapping[str, str], part: str) -> dict[int, ValueSet]:
         out = {}
         for name, text in mapping.items():
             if name not in model.index:
-                raise ProblemError(f"unknown quantity {name!r}", source=source, field=f"{label}.{part}.{name}")
+                raise ProblemError(f"unknown quantity {name!r}", source=source, field=at(part, name))
             try:
                 out[model.index[name]] = parse_value(text, model.quantity(name))
             except ValueError as exc:
-                raise ProblemError(str(exc), source=source, field=f"{label}.{part}.{name}") from exc
+                raise ProblemError(str(exc), source=source, field=at(part, name)) from exc
         return out
 
     def conds(texts: list[str], part: str) -> tuple[conditions.Condition, ...]:
         out = []
         for i, text in enumerate(texts):
             try:
-                out.append(model.condition(text, field_path=f"{label}.path.{part}[{i}]"))
+                out.append(model.condition(text, field_path=at("path", f"{part}[{i}]")))
             except ModelError as exc:
                 raise ProblemError(exc.reason, source=source, field=exc.field) from exc
         return tuple(out)
 
     if not scenario.goal:
-        raise ProblemError("the goal is empty", source=source, field=f"{label}.goal")
+        raise ProblemError("the goal is empty", source=source, field=at("goal"))
     opts = scenario.options
     return Problem(
         model=model,
@@ -143,6 +157,8 @@ def build_problem(model: CompiledModel, scenario: Scenario, *, semantics: Semant
         horizon=opts.horizon if horizon is None else horizon,
         scenario=scenario.name or None,
         spec=scenario,
+        overrides=dict(scenario.set if overrides is None else overrides),
+        origin=origin,
     )
 
 
@@ -167,6 +183,9 @@ def load_problem(model_path: str | Path, scenario: str | None = None, *, problem
     """
     source = source or str(model_path)
     spec = load_spec(model_path, source=source)
+    if problem_file is not None and scenario is not None:
+        raise ProblemError("give a scenario or a problem file, not both", source=str(problem_file),
+                           field=f"scenario {scenario!r}")
     try:
         chosen = (_scenario_from_file(Path(problem_file)) if problem_file is not None
                   else select_scenario(spec, scenario, source))
@@ -175,7 +194,8 @@ def load_problem(model_path: str | Path, scenario: str | None = None, *, problem
         raise
     merged = {**chosen.set, **(overrides or {})}
     model = compile_model(spec, merged, source=source)
-    return build_problem(model, chosen, semantics=semantics, quantitative=quantitative, horizon=horizon)
+    return build_problem(model, chosen, semantics=semantics, quantitative=quantitative, horizon=horizon,
+                         overrides=merged, origin=None if problem_file is None else str(problem_file))
 
 
 def _scenario_from_file(path: Path) -> Scenario:
@@ -183,7 +203,7 @@ def _scenario_from_file(path: Path) -> Scenario:
 
     from .loader import read_yaml, validation_details
 
-    data = read_yaml(path)
+    data = read_yaml(path, error=ProblemError, what="a problem file must be a YAML mapping (initial:, goal:, ...)")
     data.setdefault("name", path.stem)
     data.pop("model", None)
     try:

@@ -78,7 +78,7 @@ def _extract(comp: Compilation, solver: cp_model.CpSolver) -> Plan:
     witnesses = None
     if comp.w is not None:
         witnesses = [tuple(solver.Value(w) for w in comp.w[t]) for t in range(n + 1)]
-    return Plan(p.model, states, p.semantics, p.quantitative, p.scenario, dict(p.spec.set), witnesses=witnesses)
+    return Plan(p.model, states, p.semantics, p.quantitative, p.scenario, dict(p.overrides), witnesses=witnesses)
 
 
 def _stats(solver: cp_model.CpSolver, seconds: float, horizon: int) -> dict[str, Any]:
@@ -159,11 +159,11 @@ def check_initial(problem: Problem, *, encoding: Encoding | None = None) -> None
     if solver.Solve(probe.m) != cp_model.INFEASIBLE:
         return
     space = StateSpace(problem)
-    field = f"scenarios.{problem.scenario}.initial" if problem.scenario else "initial"
+    source, field = problem.where("initial")
     if space.initial_states():
         raise ProblemError("no numeric witness values fit the initial state (its landmark values and the "
-                           "sum/minus/mult constraints conflict)", source=problem.model.source, field=field)
-    raise ProblemError(space.explain_initial(), source=problem.model.source, field=field)
+                           "sum/minus/mult constraints conflict)", source=source, field=field)
+    raise ProblemError(space.explain_initial(), source=source, field=field)
 
 
 def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["linear", "geometric"] = "geometric",
@@ -262,7 +262,7 @@ def count_plans(problem: Problem, length: int, *, options: SolverOptions | None 
         if collect:
             states = [tuple(comp.enc.values[x][key[t * width + x]] for x in range(width)) for t in range(length + 1)]
             plans.append(Plan(problem.model, states, problem.semantics, problem.quantitative,
-                              problem.scenario, dict(problem.spec.set)))
+                              problem.scenario, dict(problem.overrides)))
 
     def full() -> bool:
         return limit is not None and len(seen) >= limit

@@ -61,9 +61,9 @@ class PlanningTask:
     def initial_nodes(self) -> list[Node]:
         nodes = []
         states = self.space.initial_states()
+        source, field = self.problem.where("initial")
         if not states:
-            raise ProblemError(self.space.explain_initial(), source=self.problem.model.source,
-                               field=self._field("initial"))
+            raise ProblemError(self.space.explain_initial(), source=source, field=field)
         for state in states:
             box = None
             if self.propagator is not None:
@@ -73,12 +73,8 @@ class PlanningTask:
             nodes.append(Node(state, box, 0, self._mask(state, 0)))
         if not nodes:
             raise ProblemError("no numeric witness values fit the initial state (its landmark values and the "
-                               "sum/minus/mult constraints conflict)", source=self.problem.model.source,
-                               field=self._field("initial"))
+                               "sum/minus/mult constraints conflict)", source=source, field=field)
         return nodes
-
-    def _field(self, part: str) -> str:
-        return f"scenarios.{self.problem.scenario}.{part}" if self.problem.scenario else part
 
     def cost(self, node: Node) -> int:
         return self.problem.model.state_cost(node.state)
@@ -125,6 +121,6 @@ def plan(problem: Problem, *, search: Search = "astar", heuristic: str = "max", 
             stats["objective"] = {"length": len(nodes) - 1,
                                   "cost": len(nodes) - 1 + sum(problem.model.state_cost(n.state) for n in nodes)}
         found = Plan(problem.model, [n.state for n in nodes], problem.semantics, problem.quantitative,
-                     problem.scenario, dict(problem.spec.set),
+                     problem.scenario, dict(problem.overrides),
                      bounds=[n.box for n in nodes] if problem.quantitative else None)
     return PlanResult(result.status, found, name, stats, result.reason)

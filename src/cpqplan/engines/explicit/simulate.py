@@ -51,7 +51,7 @@ def simulate(problem: Problem, depth: int, *, hold_controls: bool = True,
         states = [n.state for n in path]
         bounds = [n.box for n in path] if problem.quantitative else None
         behaviours.append(Behaviour(Plan(problem.model, states, problem.semantics, problem.quantitative,
-                                         problem.scenario, dict(problem.spec.set), bounds=bounds), end))
+                                         problem.scenario, dict(problem.overrides), bounds=bounds), end))
 
     def children(node: Node, fixed: dict[int, tuple[int, int]] | None) -> list[Node]:
         if fixed is None:

@@ -1,0 +1,137 @@
+"""The command line's files: what plan files record, output paths that cannot be written, problem files.
+
+Every bad path is refused before any work (exit 2) or, when only writing shows it, with an output error
+(exit 8); neither leaves a file behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+from typer.testing import CliRunner
+
+from cpqplan_cli.app import app
+
+runner = CliRunner()
+
+
+def run(*args: str):
+    result = runner.invoke(app, list(args), catch_exceptions=False)
+    assert "Traceback" not in result.output
+    return result
+
+
+def text(result) -> str:
+    """The output as one line, without the frame typer draws around usage errors."""
+    return " ".join(result.output.translate({ord(c): " " for c in "│╭╮╰╯─"}).split())
+
+
+def test_a_plan_file_records_the_set_parameters_so_validate_accepts_it(tmp_path):
+    out = tmp_path / "plan.json"
+    assert run("plan", "bathtub", "-s", "fill_to_top", "--set", "tub_height=40cm", "-o", str(out)).exit_code == 0
+    assert json.loads(out.read_text())["set"] == {"tub_height": "40cm"}
+    assert run("validate", "bathtub", str(out)).exit_code == 0
+    mask = os.umask(0)
+    os.umask(mask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+@pytest.mark.parametrize("args,reason", [
+    (["plan", "bathtub", "--out", "{file}/plan.json"], "is a file, not a folder"),
+    (["plan", "bathtub", "--out", "{dir}"], "is a folder: give a file name"),
+    (["generate", "tanks", "3", "-o", "{file}/x.yaml"], "is a file, not a folder"),
+    (["sweep", "bathtub", "--horizons", "1:2", "--csv", "{file}/rows.csv"], "is a file, not a folder"),
+    (["run", "bathtub", "--out", "{file}"], "is a file, not a folder"),
+    (["climb", "--out", "{file}"], "is a file, not a folder"),
+    (["experiment", "table2", "--out", "{file}"], "is a file, not a folder"),
+    (["experiment", "envelope", "--out", "{file}"], "is a file, not a folder"),
+])
+def test_an_output_path_that_cannot_be_written_is_refused_before_any_work(tmp_path, args, reason):
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    result = run(*[a.format(file=blocker, dir=tmp_path) for a in args])
+    assert result.exit_code == 2
+    assert reason in text(result)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_a_failed_write_is_an_output_error_and_leaves_no_file(tmp_path, monkeypatch):
+    def full(*_):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("cpqplan_cli.output.os.replace", full)
+    result = run("plan", "bathtub", "--out", str(tmp_path / "plan.json"))
+    assert result.exit_code == 8
+    assert "output error:" in text(result) and "No space left on device" in text(result)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sweep_makes_the_csv_folder_and_checks_every_set_value_first(tmp_path):
+    csv_path = tmp_path / "new" / "rows.csv"
+    assert run("sweep", "bathtub", "--horizons", "1:2", "--executor", "serial", "--csv", str(csv_path)).exit_code == 0
+    assert csv_path.read_text().count("\n") == 3
+    result = run("sweep", "bathtub", "--horizons", "1:2", "--executor", "serial", "-s", "fill_to_top",
+                 "--set", "tub_height=40cm,abc")
+    assert result.exit_code == 3 and "set.tub_height: unknown name 'abc'" in text(result)
+    assert "SOLVED" not in result.output  # refused before the sweep ran
+
+
+def test_an_unknown_model_name_is_a_problem_error_for_every_command():
+    for command in (["plan", "nomodel"], ["run", "nomodel"], ["sweep", "nomodel", "--horizons", "1"]):
+        result = run(*command)
+        assert result.exit_code == 4, command
+        assert "no shipped model 'nomodel'" in text(result)
+
+
+def test_problem_file_errors_name_the_problem_file(tmp_path, stuck_tank):
+    unknown = tmp_path / "p_unk.yaml"
+    unknown.write_text("initial: {level: zero/inc}\ngoal: {levl: top/std}\n")
+    result = run("plan", "bathtub", "--problem", str(unknown))
+    assert result.exit_code == 4 and f"{unknown}: goal.levl: unknown quantity 'levl'" in text(result)
+    stuck = tmp_path / "stuck.yaml"
+    stuck.write_text("initial: {level: zero/inc, inflow: zero/std}\ngoal: {level: top}\n")
+    result = run("plan", str(stuck_tank), "--problem", str(stuck))
+    assert result.exit_code == 4 and f"{stuck}: initial:" in text(result)
+    for content in ("", "- a\n- b\n"):
+        unknown.write_text(content)
+        result = run("plan", "bathtub", "--problem", str(unknown))
+        assert result.exit_code == 4 and "a problem file must be a YAML mapping" in text(result)
+    result = run("plan", "bathtub", "--problem", str(stuck), "-s", "fill_to_top")
+    assert result.exit_code == 4 and "give a scenario or a problem file, not both" in text(result)
+
+
+def test_a_plan_files_own_parameters_are_plan_file_errors(tmp_path):
+    data = json.loads(run("plan", "bathtub", "--json").output)
+    path = tmp_path / "plan.json"
+    for bad, reason in (("x", "set: must map parameter names to values"),
+                        ({"tub_height": "abc"}, "set: its parameters do not fit bathtub")):
+        path.write_text(json.dumps({**data, "set": bad}))
+        result = run("validate", "bathtub", str(path))
+        assert result.exit_code == 5 and reason in text(result)
+
+
+def test_a_closest_approach_is_validated_as_a_trajectory():
+    result = run("plan", "bathtub", "--closest", "--horizon", "1", "--validate")
+    assert result.exit_code == 10  # SOLVED_SATISFICING: the goal is not reached
+    assert "goal not reached: closest approach" in text(result) and "validator: VALID" in text(result)
+
+
+def test_an_unsolved_result_prints_no_missing_counts():
+    result = run("plan", "bathtub", "--horizon", "0")
+    assert result.exit_code == 12 and "None" not in result.output
+
+
+def test_import_refuses_a_goal_on_an_unknown_quantity_and_writes_nothing(tmp_path):
+    db = tmp_path / "db_x.lp"
+    db.write_text("qvar(x).\nlandmark(x,zero).\nlandmark(x,top).\nadjacent_landmark(x,zero,top).\n")
+    goals = tmp_path / "goals_x.lp"
+    goals.write_text("init(x,land(zero),inc).\ninit(zz,land(zero),inc).\ngoal(x,land(top),std).\n")
+    out = tmp_path / "x.yaml"
+    result = run("import-aspqsim", str(db), str(goals), "-o", str(out))
+    assert result.exit_code == 3 and "goals_x.lp line 2: init names an unknown quantity 'zz'" in text(result)
+    assert not out.exists()
+    goals.write_text("init(x,land(zero),inc).\ngoal(x,land(top),std).\n")
+    assert run("import-aspqsim", str(db), str(goals), "-o", str(out)).exit_code == 0 and out.exists()
