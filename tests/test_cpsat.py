@@ -160,6 +160,24 @@ def test_solve_entry_point_dispatches_engines():
         cpqplan.solve(problem, closest=True)
 
 
+@pytest.mark.parametrize("kwargs,field", [
+    ({"engine": "ASTAR"}, "engine"), ({"growth": "cubic"}, "growth"), ({"qmd": "sum"}, "qmd"),
+    ({"transitions": "bits"}, "transitions"), ({"engine": "astar", "heuristic": "h2"}, "heuristic"),
+    ({"horizon": -1}, "horizon"), ({"horizon": 2.7}, "horizon"), ({"horizon": "x"}, "horizon"),
+    ({"workers": -2}, "workers"),
+])
+def test_solve_refuses_arguments_it_cannot_take(kwargs, field):
+    problem = cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill")
+    with pytest.raises(cpqplan.errors.ArgumentError) as err:
+        cpqplan.solve(problem, **kwargs)
+    assert err.value.field == field and err.value.exit_code == 2
+    with pytest.raises(cpqplan.errors.ArgumentError, match="solve needs a Problem"):
+        cpqplan.solve(cpqplan.shipped_model("bathtub"))
+    with pytest.raises(cpqplan.errors.ArgumentError, match="'foo': choose one of bratko, kuipers"):
+        cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill", semantics="foo")
+    assert cpqplan.solve(problem, workers=0).status is Status.SOLVED_OPTIMALLY  # 0: CP-SAT chooses
+
+
 ARM = """
 name: arm
 parameters:

@@ -21,3 +21,25 @@ def test_example_runs(script):
 
 def test_there_are_examples():
     assert {p.stem for p in EXAMPLES} >= {"plan_bathtub", "build_model"}
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def python_blocks(path: Path) -> list[str]:
+    """The ```python blocks of a markdown file."""
+    parts = path.read_text().split("```python\n")[1:]
+    return [part.split("```", 1)[0] for part in parts]
+
+
+@pytest.mark.parametrize("doc,expected", [
+    ("README.md", ["SOLVED_OPTIMALLY 2", "VALID"]),
+    ("docs/modelling.md", ["name: room", "quantities:"]),
+])
+def test_documented_python_runs_and_prints_what_the_comments_say(doc, expected, tmp_path):
+    blocks = [b for b in python_blocks(ROOT / doc) if "import cpqplan" in b or "from cpqplan import" in b]
+    script = tmp_path / "snippet.py"
+    script.write_text(blocks[0])  # the first: the library's introduction
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert all(text in proc.stdout for text in expected)

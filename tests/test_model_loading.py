@@ -248,3 +248,27 @@ def test_function_expressions_evaluate_on_floats_only_where_they_agree_with_unit
     expected = {"F * sin(phi)": 30 * math.sin(math.radians(40)),
                 "F * cos(phi) - 2 * cm": 30 * math.cos(math.radians(40)) - 2, "5": 5.0}[expr]
     assert f(40.0) == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_problem_records_the_parameters_its_model_was_compiled_with(write_model):
+    path = write_model(TANK.replace("  up:\n", "  up:\n    set: {height: 3 m}\n"))
+    problem = cpqplan.load_problem(path, "up")
+    assert dict(problem.overrides) == {"height": "3 m"} and problem.model.quantity("level").values[1] == 300.0
+    spec = cpqplan.load_spec(path)
+    with pytest.raises(ProblemError, match=r"scenarios.up.set: the model was compiled without the scenario's "
+                                           r"parameters \(height\)"):
+        cpqplan.build_problem(cpqplan.compile_model(spec), spec.scenarios["up"])
+    built = cpqplan.build_problem(cpqplan.compile_model(spec, {"height": "3 m"}), spec.scenarios["up"])
+    assert cpqplan.solve(built, workers=1).plan.overrides == {"height": "3 m"}
+
+
+def test_a_name_given_twice_is_an_error_in_yaml_and_in_python(write_model):
+    twice = "  level:\n    landmarks: [zero: 0, inf]\n    unit: cm\n  inflow:\n"
+    path = write_model(TANK.replace("  inflow:\n", twice))
+    with pytest.raises(ModelError, match=r"line \d+, column \d+: malformed YAML: the key 'level' is given twice"):
+        cpqplan.load_model(path)
+    q = cpqplan.Quantity(name="x", landmarks=[{"a": 0}, {"b": 1}], unit="K")
+    with pytest.raises(ValueError, match="the name 'x' is given twice"):
+        cpqplan.Model(name="m", quantities=[q, q])
+    with pytest.raises(ValueError, match="Ellipsis is not a record with a name"):
+        cpqplan.Model(name="m", quantities=[q, ...])

@@ -181,3 +181,14 @@ def test_malformed_plan_dicts(text, kind):
     problem = cpqplan.load_problem(MODELS / "bathtub.yaml", "fill")
     verdict = cpqplan.validate_plan(problem, json.loads(text))
     assert not verdict.valid and verdict.kind == kind
+
+
+def test_a_verdict_on_something_that_is_not_a_plan_of_this_model_says_so():
+    bathtub = cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill")
+    heater = cpqplan.load_problem(cpqplan.shipped_model("heater"))
+    plan = cpqplan.solve(bathtub, workers=1).plan
+    assert str(cpqplan.validate_plan(heater, plan)) == "INVALID (format): the plan is for model 'bathtub', not 'heater'"
+    for junk in ({}, "plan.json", {"states": "none"}):
+        verdict = cpqplan.validate_plan(bathtub, junk)
+        assert not verdict.valid and "not a plan" in str(verdict)
+    assert cpqplan.validate_plan(bathtub, plan).valid

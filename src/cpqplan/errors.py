@@ -53,3 +53,11 @@ class OutputError(CpqplanError):
 
     exit_code = 8
     kind = "output error"
+
+
+class ArgumentError(CpqplanError, ValueError):
+    """A library call got an argument it cannot take (an unknown engine, a negative horizon, ...); the
+    command line reports the same as a bad command line."""
+
+    exit_code = 2
+    kind = "bad argument"

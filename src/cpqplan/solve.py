@@ -6,14 +6,33 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal, get_args
 
 from .engines import cpsat
 from .engines.explicit import plan as explicit_plan
 from .engines.explicit.planner import PlanResult
+from .errors import ArgumentError
 from .model.problem import Problem
 
 Engine = Literal["cpsat", "astar", "bfs"]
+CHOICES: dict[str, tuple[str, ...]] = {"engine": get_args(Engine), "growth": ("linear", "geometric"),
+                                       "heuristic": ("max", "total", "zero"), "qmd": ("none", "max", "total"),
+                                       "transitions": ("table", "clauses")}
+
+
+def check_arguments(problem: Any, horizon: Any, workers: Any, **choices: str) -> None:
+    """Raise ArgumentError for an argument ``solve`` cannot take, before any work is done."""
+    if not isinstance(problem, Problem):
+        raise ArgumentError(f"solve needs a Problem (cpqplan.load_problem), not {type(problem).__name__}",
+                            field="problem")
+    for name, value in choices.items():
+        if value not in CHOICES[name]:
+            raise ArgumentError(f"{value!r}: choose one of {', '.join(CHOICES[name])}", field=name)
+    if not (horizon in (None, "auto") or (isinstance(horizon, int) and not isinstance(horizon, bool)
+                                          and horizon >= 0)):
+        raise ArgumentError(f"{horizon!r}: a number of transitions (0 or more), 'auto' or None", field="horizon")
+    if workers is not None and (not isinstance(workers, int) or workers < 0):
+        raise ArgumentError(f"{workers!r}: a number of CP-SAT workers (0: CP-SAT chooses)", field="workers")
 
 
 def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal["auto"] | None = None,
@@ -23,7 +42,12 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
           closest: bool = False, workers: int | None = None, seed: int = 0, timeout: float | None = None,
           max_expansions: int | None = None, max_memory_mb: float | None = None, verbose: bool = False,
           transitions: Literal["table", "clauses"] = "table") -> PlanResult:
-    """Plan with the chosen engine. ``horizon`` None means the problem's own, else ``auto``."""
+    """Plan with the chosen engine. ``horizon`` None means the problem's own, else ``auto``; an argument
+    it cannot take raises ArgumentError (a ValueError)."""
+    check_arguments(problem, horizon, workers, engine=engine, growth=growth, heuristic=heuristic, qmd=qmd,
+                    transitions=transitions)
+    if closest and engine == "cpsat" and (horizon if horizon is not None else problem.horizon) in (None, "auto"):
+        raise ArgumentError("closest approach needs a fixed horizon", field="horizon")
     if horizon is None:
         horizon = problem.horizon if problem.horizon is not None else "auto"
     if engine in ("astar", "bfs"):
@@ -35,7 +59,5 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
         options.workers = workers
     objective = cpsat.Objective(qmd=qmd, actions=min_actions, closest=closest, gentle=gentle)
     if horizon == "auto":
-        if closest:
-            raise ValueError("closest approach needs a fixed horizon")
         return cpsat.plan_auto(problem, max_horizon=max_horizon, growth=growth, objective=objective, options=options)
     return cpsat.plan(problem, int(horizon), objective=objective, options=options)

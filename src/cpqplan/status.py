@@ -6,6 +6,8 @@ from enum import StrEnum
 
 
 class Status(StrEnum):
+    """How a planning run ended; each status has its own command-line exit code (README, "Exit codes")."""
+
     SOLVED_OPTIMALLY = "SOLVED_OPTIMALLY"
     SOLVED_SATISFICING = "SOLVED_SATISFICING"
     UNSOLVABLE_PROVEN = "UNSOLVABLE_PROVEN"

@@ -339,7 +339,13 @@ def validate_states(problem: Problem, states: list[tuple[V, ...]],
 def validate_plan(problem: Problem, plan: Plan | dict[str, Any], *, reach_goal: bool = True) -> Verdict:
     """VALID, or INVALID with the first broken rule. Accepts a Plan or a plan file's JSON."""
     if isinstance(plan, Plan):
+        if plan.model.name != problem.model.name:
+            return Verdict(False, "format", None, f"the plan is for model {plan.model.name!r}, "
+                                                  f"not {problem.model.name!r}")
         return validate_states(problem, plan.states, plan.witnesses, reach_goal=reach_goal)
+    if not isinstance(plan, dict) or not isinstance(plan.get("states"), list):
+        return Verdict(False, "format", None, "not a plan: give a Plan or a plan file's JSON (a mapping with "
+                                              "\"states\")")
     try:
         states = states_from_dict(problem.model, plan)
         witnesses = None

@@ -38,6 +38,7 @@ class CompiledModel:
     costs: tuple[C.StateCost, ...]
     si_factors: tuple[float, ...]
     index: dict[str, int] = field(default_factory=dict)
+    overrides: dict[str, Value] = field(default_factory=dict)  # the parameters it was compiled with
 
     @property
     def name(self) -> str:
@@ -173,7 +174,7 @@ def compile_model(spec: ModelSpec, overrides: Mapping[str, Value] | None = None,
         raise ModelError(f"{len(problems.items)} problem(s) in model {spec.name!r}", source=source,
                          details=problems.items)
     return CompiledModel(spec, source, params, quantities, tuple(rules), tuple(trules), tuple(forbidden),
-                         tuple(costs), si, index)
+                         tuple(costs), si, index, dict(overrides or {}))
 
 
 def _compile_quantities(spec: ModelSpec, params: dict[str, pint.Quantity],

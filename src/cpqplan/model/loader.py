@@ -16,6 +16,26 @@ from .spec import Model, Value
 MERGED_BY_NAME = ("parameters", "quantities", "conditions", "scenarios")
 
 
+class _UniqueKeys(yaml.SafeLoader):
+    """Safe YAML that refuses a mapping giving a key twice (plain YAML keeps the last one silently, so a
+    quantity or rule written twice would vanish)."""
+
+
+def _mapping(loader: _UniqueKeys, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+    loader.flatten_mapping(node)
+    seen: set[Any] = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if isinstance(key, str | int | float | bool) and key in seen:
+            raise yaml.constructor.ConstructorError(None, None, f"the key {key!r} is given twice",
+                                                    key_node.start_mark)
+        seen.add(key)
+    return loader.construct_mapping(node, deep)
+
+
+_UniqueKeys.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
+
+
 def read_yaml(path: Path, source: str | None = None, *, error: type[CpqplanError] = ModelError,
               what: str = "a model file must be a YAML mapping (name:, quantities:, rules:, ...)") -> dict[str, Any]:
     """The YAML mapping in ``path``; errors (``error``, a model error unless the file is something else)
@@ -26,7 +46,7 @@ def read_yaml(path: Path, source: str | None = None, *, error: type[CpqplanError
     except OSError as exc:
         raise error(f"cannot read the file: {exc.strerror}", source=source) from exc
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_UniqueKeys)  # a SafeLoader
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
@@ -97,6 +117,7 @@ def spec_from_dict(data: Mapping[str, Any], source: str | None = None) -> Model:
 
 
 def load_spec(path: str | Path, source: str | None = None) -> Model:
+    """A model file (its ``extends`` resolved) as the unevaluated spec; errors name the file as ``source``."""
     path = Path(path)
     source = source or str(path)
     return spec_from_dict(load_raw(path, source), source=source)
@@ -110,4 +131,5 @@ def load_model(path: str | Path, overrides: Mapping[str, Value] | None = None) -
 
 
 def dump_yaml(spec: Model) -> str:
+    """``spec`` as model YAML, which ``load_spec`` reads back to an equal spec."""
     return yaml.safe_dump(spec.model_dump(), sort_keys=False, allow_unicode=True)

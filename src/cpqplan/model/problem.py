@@ -10,9 +10,9 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
-from ..errors import ModelError, ProblemError
+from ..errors import ArgumentError, ModelError, ProblemError
 from . import conditions
 from .compiled import CompiledModel, compile_model
 from .loader import load_spec
@@ -97,8 +97,13 @@ class Problem:
     horizon: int | None = None
     scenario: str | None = None
     spec: Scenario = field(default_factory=Scenario)
-    overrides: Mapping[str, Value] = field(default_factory=dict)  # the parameters set (scenario and caller)
     origin: str | None = None  # the problem file, when the scenario came from one
+
+    @property
+    def overrides(self) -> Mapping[str, Value]:
+        """The parameters the model was compiled with (the scenario's ``set`` and the caller's), which
+        plan files record."""
+        return self.model.overrides
 
     def where(self, part: str) -> tuple[str | None, str]:
         """(file, field) naming ``part`` of this problem (e.g. "initial") in error messages."""
@@ -112,10 +117,14 @@ class Problem:
 
 def build_problem(model: CompiledModel, scenario: Scenario, *, semantics: Semantics | None = None,
                   quantitative: bool | None = None, horizon: int | None = None,
-                  overrides: Mapping[str, Value] | None = None, origin: str | None = None) -> Problem:
+                  origin: str | None = None) -> Problem:
     """Resolve a scenario against a compiled model; raises ProblemError naming field and reason.
-    ``overrides`` are the parameters the model was compiled with (default: the scenario's ``set``), which
-    plan files record; ``origin`` is the problem file the scenario came from, which errors then name."""
+    The model must be compiled with the scenario's ``set`` (``load_problem`` does that); ``origin`` is
+    the problem file the scenario came from, which errors then name."""
+    if semantics is not None and semantics not in get_args(Semantics):
+        raise ArgumentError(f"{semantics!r}: choose one of {', '.join(get_args(Semantics))}", field="semantics")
+    if horizon is not None and (not isinstance(horizon, int) or isinstance(horizon, bool) or horizon < 0):
+        raise ArgumentError(f"{horizon!r}: a number of transitions (0 or more)", field="horizon")
     source = origin or model.source
     label = "" if origin else f"scenarios.{scenario.name}" if scenario.name else "problem"
 
@@ -144,6 +153,10 @@ def build_problem(model: CompiledModel, scenario: Scenario, *, semantics: Semant
 
     if not scenario.goal:
         raise ProblemError("the goal is empty", source=source, field=at("goal"))
+    unset = sorted(set(scenario.set) - set(model.overrides))
+    if unset:
+        raise ProblemError(f"the model was compiled without the scenario's parameters ({', '.join(unset)}): "
+                           "compile it with them, or use cpqplan.load_problem", source=source, field=at("set"))
     opts = scenario.options
     return Problem(
         model=model,
@@ -157,7 +170,6 @@ def build_problem(model: CompiledModel, scenario: Scenario, *, semantics: Semant
         horizon=opts.horizon if horizon is None else horizon,
         scenario=scenario.name or None,
         spec=scenario,
-        overrides=dict(scenario.set if overrides is None else overrides),
         origin=origin,
     )
 
@@ -195,7 +207,7 @@ def load_problem(model_path: str | Path, scenario: str | None = None, *, problem
     merged = {**chosen.set, **(overrides or {})}
     model = compile_model(spec, merged, source=source)
     return build_problem(model, chosen, semantics=semantics, quantitative=quantitative, horizon=horizon,
-                         overrides=merged, origin=None if problem_file is None else str(problem_file))
+                         origin=None if problem_file is None else str(problem_file))
 
 
 def _scenario_from_file(path: Path) -> Scenario:

@@ -273,8 +273,12 @@ def _named(items: Any) -> Any:
     if isinstance(items, list):
         out: dict[str, Any] = {}
         for body in items:
-            name = body.name if isinstance(body, _Record) else (body or {}).get("name")
-            out[str(name)] = body
+            if not isinstance(body, _Record | dict):
+                raise ValueError(f"{body!r} is not a record with a name")
+            name = str(body.name if isinstance(body, _Record) else body.get("name"))
+            if name in out:
+                raise ValueError(f"the name {name!r} is given twice")
+            out[name] = body
         return out
     return items
 
