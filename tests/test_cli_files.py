@@ -12,6 +12,7 @@ import os
 import pytest
 from typer.testing import CliRunner
 
+import cpqplan
 from cpqplan_cli.app import app
 
 runner = CliRunner()
@@ -135,3 +136,38 @@ def test_import_refuses_a_goal_on_an_unknown_quantity_and_writes_nothing(tmp_pat
     assert not out.exists()
     goals.write_text("init(x,land(zero),inc).\ngoal(x,land(top),std).\n")
     assert run("import-aspqsim", str(db), str(goals), "-o", str(out)).exit_code == 0 and out.exists()
+
+
+def test_experiment_inputs_are_checked_before_any_work(tmp_path):
+    fake = tmp_path / "fake.yaml"
+    fake.write_text("extends: " + str(cpqplan.shipped_model("bathtub")) + "\nname: fake\n"
+                    "scenarios:\n  forward: {initial: {amount: zero, inflow: if/std}, goal: {level: top/std}}\n")
+    out = tmp_path / "out"
+    cases = [
+        (["climb", "--step-height", "0"], 2, "a step height must be a positive, finite length"),
+        (["climb", "--step-height", "1e400"], 2, "a step height must be a positive, finite length"),
+        (["experiment", "learning", "--heights", ",", "-o", str(out)], 2, "no heights given"),
+        (["experiment", "learning", "--heights", "10,-5", "-o", str(out)], 2, "positive, finite length"),
+        (["experiment", "heights", "--executor", "dask", "--scheduler", "junk"], 2, "is not an address like"),
+        (["experiment", "table5", "--model", str(fake)], 3, "not a Negotiator model: it has no parameter f_length"),
+        (["run", "bathtub", "--perturb", "3", "-o", str(out)], 2, "has no simulator, so a perturbation"),
+    ]
+    for args, code, reason in cases:
+        result = run(*args)
+        assert result.exit_code == code, (args, result.output)
+        assert reason in text(result), args
+    assert not out.exists()
+
+
+def test_an_envelope_that_cannot_be_read_back_is_a_data_file_error(tmp_path):
+    out = tmp_path / "agree"
+    good = {"format": "cpqplan.envelope", "cells": []}
+    for content, reason in (([], "format: not an envelope's JSON"),
+                            ({**good, "cells": {"a": 1}}, "cells: must be a list of cells"),
+                            ({**good, "cells": [{"robot": "default"}]}, "cells[0]: lacks approach"),
+                            (good, "cells: the envelopes hold no cells")):
+        path = tmp_path / "envelope.json"
+        path.write_text(json.dumps(content))
+        result = run("experiment", "agreement", "--envelope", str(path), "--out", str(out))
+        assert result.exit_code == 5 and "data file error:" in text(result) and reason in text(result), content
+    assert not out.exists()

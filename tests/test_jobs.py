@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from cpqplan.errors import CpqplanError
+from cpqplan.errors import CpqplanError, ExecutorError
 from cpqplan.jobs import DaskExecutor, Executor, ProcessExecutor, make_executor
 
 
@@ -72,8 +72,9 @@ def test_dask_local_cluster_on_loopback_gives_the_serial_results(cluster):
 
 def test_unreachable_scheduler_is_a_clear_error():
     pytest.importorskip("distributed")
-    with pytest.raises(CpqplanError, match="cannot reach the Dask scheduler"):
+    with pytest.raises(ExecutorError, match="cannot reach the Dask scheduler") as err:
         DaskExecutor(CONTEXT, scheduler="tcp://127.0.0.1:9", timeout=1.0)
+    assert err.value.exit_code == 9
 
 
 @pytest.mark.slow

@@ -11,7 +11,7 @@ import pytest
 import cpqplan
 from cpqplan.domains.negotiator import classify
 from cpqplan.domains.statics import model_limits
-from cpqplan.errors import ModelError
+from cpqplan.errors import DataFileError, ModelError
 from cpqplan.experiments import agreement as A
 from cpqplan.experiments import envelope as E
 from cpqplan.experiments.table2 import CONFIGURATIONS, expected, run_row
@@ -94,7 +94,7 @@ def test_agreement_cli_rejects_a_file_that_is_not_an_envelope(tmp_path):
     bad.write_text(json.dumps({"format": "something else"}))
     out = tmp_path / "agree"
     runner = CliRunner()
-    for source, code in ((bad, 3), (tmp_path / "missing", 3)):
+    for source, code in ((bad, 5), (tmp_path / "missing", 5)):
         result = runner.invoke(app, ["experiment", "agreement", "--envelope", str(source), "--out", str(out)])
         assert result.exit_code == code, result.output
         assert "envelope" in result.output
@@ -183,10 +183,10 @@ def test_agreement_combines_envelopes_and_rejects_a_cell_two_of_them_hold(tmp_pa
     assert [(c.approach, c.height, c.climbed) for c in cells] == [(1, 20.0, True), (1, 30.0, False),
                                                                   (2, 30.0, True), (2, 40.0, False)]
     assert A.simulated_boundaries(cells) == {"default": [25.0, 35.0]}  # climbs by 1, then by 2, then none
-    with pytest.raises(ValueError, match="both hold default, Approach 1, 20 cm"):
+    with pytest.raises(DataFileError, match="both hold default, Approach 1, 20 cm"):
         A.load_envelopes([tmp_path / "a1", tmp_path / "a1"])
     out = tmp_path / "agree"
     result = CliRunner().invoke(app, ["experiment", "agreement", "--envelope", str(tmp_path / "a1"),
                                       "--envelope", str(tmp_path / "a1"), "--out", str(out)])
-    assert result.exit_code == 3 and "both hold" in result.output, result.output
+    assert result.exit_code == 5 and "both hold" in result.output, result.output
     assert not out.exists()

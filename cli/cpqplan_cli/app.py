@@ -7,6 +7,7 @@ bad input exits 2 (usage), 3 (model), 4 (problem) or 5 (plan file); an INVALID p
 from __future__ import annotations
 
 import json
+import re
 import sys
 import traceback
 from enum import StrEnum
@@ -74,6 +75,8 @@ SchedulerOpt = Annotated[str | None, typer.Option("--scheduler", help="Dask sche
 def _check_scheduler(executor: str, scheduler: str | None) -> None:
     if executor == "dask" and not scheduler:
         raise typer.BadParameter("--executor dask needs --scheduler tcp://HOST:PORT", param_hint="--scheduler")
+    if scheduler and not re.fullmatch(r"([a-z]+://)?[^\s:/]+:\d{1,5}", scheduler):
+        raise typer.BadParameter(f"{scheduler!r} is not an address like tcp://HOST:PORT", param_hint="--scheduler")
 
 
 @app.callback()

@@ -42,6 +42,8 @@ def learning_cmd(
     from .app import _check_scheduler, _fail
 
     chosen = tuple(h.strip() for h in heights.split(",") if h.strip())
+    if not chosen:
+        raise typer.BadParameter("no heights given (e.g. 10,15,20)", param_hint="--heights")
     for h in chosen:
         try:
             height_text(h)
@@ -101,7 +103,7 @@ def envelope_cmd(
                                                       "(0 turns the refinement off).")] = 1.0,
     robots: Annotated[str, typer.Option(help="Robots, comma-separated: default, 'flipper 45 cm', 'COM +5 cm', "
                                              "'COM -5 cm'.")] = "default,flipper 45 cm,COM +5 cm,COM -5 cm",
-    approaches: Annotated[str, typer.Option(help="Approaches to plan, comma-separated: 1, 2 or both.")] = "1,2",
+    approaches: Annotated[str, typer.Option(help="Approaches to plan: 1, 2 or 1,2 (both).")] = "1,2",
     budget: Annotated[int, typer.Option(min=1, help="Trials per cell (the refined policy is trial 1; the "
                                                     "learner gets the rest).")] = 30,
     executor: ExecutorOpt = "processes",
@@ -186,7 +188,6 @@ def agreement_cmd(
     Exits 1 when the statics-aware model disagrees with the simulation away from a boundary."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from cpqplan.errors import ModelError
     from cpqplan.experiments import agreement as A
 
     from .app import _check_scheduler, _fail
@@ -195,10 +196,7 @@ def agreement_cmd(
     envelope = envelope or [Path("envelope")]
     try:
         cells = A.load_envelopes(envelope)
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        _fail(ModelError(f"cannot read the envelope: {exc}", source=", ".join(map(str, envelope))))
-    keys = {(c.robot, c.height) for c in cells}
-    try:
+        keys = {(c.robot, c.height) for c in cells}
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                       console=console, transient=True) as progress:
             task = progress.add_task("agreement", total=len(keys))

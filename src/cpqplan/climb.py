@@ -8,6 +8,7 @@ planned against the observed qualitative states. No plan means no execution.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -68,11 +69,11 @@ def height_text(text: str, unit: str = "cm") -> str:
     if not looks_like_quantity(text):
         raise ValueError(f"{text!r} is not a length (e.g. 20, 20cm or 0.2m)")
     quantity = parse_quantity(text)
-    if quantity.dimensionless:
-        return f"{quantity.magnitude:g} {unit}"
-    if not quantity.check("[length]"):
+    if not quantity.dimensionless and not quantity.check("[length]"):
         raise ValueError(f"{text!r} is not a length")
-    return text
+    if not (math.isfinite(quantity.magnitude) and quantity.magnitude > 0):
+        raise ValueError(f"{text!r}: a step height must be a positive, finite length")
+    return f"{quantity.magnitude:g} {unit}" if quantity.dimensionless else text
 
 
 def plan_climb(step_height: str, *, start: str = "forward", quantitative: bool = True,

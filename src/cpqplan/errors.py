@@ -61,3 +61,16 @@ class ArgumentError(CpqplanError, ValueError):
 
     exit_code = 2
     kind = "bad argument"
+
+
+class DataFileError(PlanFileError):
+    """An experiment's output read back (an envelope's JSON) is unreadable or not in its format."""
+
+    kind = "data file error"
+
+
+class ExecutorError(CpqplanError):
+    """The jobs cannot run where they were sent (a Dask scheduler that cannot be reached)."""
+
+    exit_code = 9
+    kind = "executor error"

@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from typing import Any
 
-from .errors import CpqplanError
+from .errors import ArgumentError, ExecutorError
 
 KINDS = ("serial", "processes", "dask")
 Job = Callable[[Any, Any], Any]
@@ -128,12 +128,12 @@ class DaskExecutor(_Pooled):
         try:
             from distributed import Client
         except ImportError as exc:
-            raise CpqplanError("the dask executor needs the 'distributed' package: pip install 'cpqplan[dask]'") \
+            raise ExecutorError("the dask executor needs the 'distributed' package: pip install 'cpqplan[dask]'") \
                 from exc
         try:
             self.client = Client(scheduler, timeout=timeout, set_as_default=False)
-        except OSError as exc:
-            raise CpqplanError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
+        except (OSError, ValueError) as exc:
+            raise ExecutorError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
         n = workers or max(1, sum(w.get("nthreads", 1) for w in self.client.scheduler_info()["workers"].values()))
         super().__init__(context, n)
         # in a list: scatter sends a dict's values one by one, the context must stay one object
@@ -156,10 +156,10 @@ def make_executor(kind: str = "serial", *, workers: int = 1, scheduler: str | No
     """The executor ``kind`` (``KINDS``); ``processes`` with one worker is ``serial``; ``dask`` needs
     ``scheduler``."""
     if kind not in KINDS:
-        raise CpqplanError(f"unknown executor {kind!r}; choose one of {', '.join(KINDS)}")
+        raise ArgumentError(f"unknown executor {kind!r}; choose one of {', '.join(KINDS)}")
     if kind == "dask":
         if not scheduler:
-            raise CpqplanError("the dask executor needs a scheduler address (--scheduler tcp://HOST:PORT)")
+            raise ArgumentError("the dask executor needs a scheduler address (--scheduler tcp://HOST:PORT)")
         return DaskExecutor(context, scheduler=scheduler, workers=workers if workers > 1 else None)
     if kind == "processes" and workers > 1:
         return ProcessExecutor(context, workers)

@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .errors import ArgumentError
 from .execute import Policy, Rollout, derive_policy, execute
 from .model.problem import Problem, load_problem
 from .plan import Plan
@@ -108,9 +109,15 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     ``perturbation`` (a `cpqplan.learn.Perturbation`, or a seed for ``sample_perturbation``) executes on a
     perturbed robot (the simulated robot is not the planner's model: what the learner is for);
     ``learn_budget`` 0 turns learning off; ``video`` is ``"gif"``, ``"mp4"`` or ``"png"`` (written to ``out``)."""
+    from .robot import simulated
+
     tell = progress or (lambda stage, done, total: None)
     path, source = resolve_model(str(model))
     problem = load_problem(path, scenario, overrides=dict(overrides or {}), quantitative=quantitative, source=source)
+    if not simulated(problem.model) and (perturbation is not None or video is not None):
+        asked = " and ".join(n for n, v in (("perturbation", perturbation), ("video", video)) if v is not None)
+        raise ArgumentError(f"{source} has no simulator, so a {asked} cannot be made (the Negotiator models "
+                            "have one)", field=asked.split()[0])
     tell("plan", 0, 1)
     began = time.perf_counter()
     result = solve(problem, engine="cpsat", workers=workers, min_actions=True, gentle=True,

@@ -3,13 +3,13 @@ ranges, and the versioned JSON form that every engine writes and the validator r
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .errors import PlanFileError
+from .jsonfile import read_json
 from .model.compiled import CompiledModel
 from .model.conditions import DIR_NAMES, DIRECTIONS
 from .status import Status
@@ -124,13 +124,7 @@ def _num(v: float) -> int | None:
 def read_plan_file(path: str | Path) -> dict[str, Any]:
     """The raw JSON of a plan file, with its format and version checked."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except OSError as exc:
-        raise PlanFileError(f"cannot read the plan file: {exc.strerror}", source=str(path)) from exc
-    except json.JSONDecodeError as exc:
-        raise PlanFileError(f"not valid JSON: {exc.msg}", source=str(path),
-                            field=f"line {exc.lineno}, column {exc.colno}") from exc
+    data = read_json(path, PlanFileError, "the plan file")
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise PlanFileError(f"not a cpqplan plan (expected \"format\": \"{FORMAT}\")", source=str(path),
                             field="format")

@@ -84,6 +84,9 @@ def _holds(cond: Condition, plan: Plan, i: int) -> bool:
     return cond.holds(lambda step, q: state[q])
 
 
+DIMENSIONS = ("f_length", "b_length", "drop")  # cm: what the thresholds are derived from
+
+
 @dataclass(frozen=True)
 class Thresholds:
     """The step heights where the model's answer changes, derived by hand from the dimensions
@@ -96,6 +99,14 @@ class Thresholds:
     @classmethod
     def of(cls, f_length: float, b_length: float, drop: float) -> Thresholds:
         return cls(drop, min(f_length, b_length / 2), f_length + b_length / 2)
+
+    @classmethod
+    def of_model(cls, parameters: Any, source: str | None = None) -> Thresholds:
+        """From a compiled model's parameters (pint quantities); ModelError if it is no Negotiator model."""
+        missing = [k for k in DIMENSIONS if k not in parameters]
+        if missing:
+            raise ModelError(f"not a Negotiator model: it has no parameter {', '.join(missing)}", source=source)
+        return cls.of(*(float(parameters[k].to("cm").magnitude) for k in DIMENSIONS))
 
     def expected(self, height: float) -> tuple[int | None, bool]:
         """(approach, fall prevention) the model should give for a step of ``height``."""

@@ -25,7 +25,9 @@ from pathlib import Path
 from typing import Any
 
 from ..domains.negotiator import classify
+from ..errors import DataFileError
 from ..jobs import make_executor
+from ..jsonfile import read_json
 from ..model.problem import load_problem
 from ..shipped import shipped_model
 from ..solve import solve
@@ -163,16 +165,25 @@ def summary(rows: Sequence[Row]) -> dict[str, Any]:
 
 
 def load_cells(path: Path) -> list[Cell]:
-    """An envelope's cells from its envelope.json (the file, or the folder holding it)."""
+    """An envelope's cells from its envelope.json (the file, or the folder holding it); DataFileError names
+    the file and what is wrong with it."""
     path = path / "envelope.json" if path.is_dir() else path
-    data = json.loads(path.read_text())
-    if data.get("format") != "cpqplan.envelope":
-        raise ValueError(f"{path} is not an envelope's JSON (format cpqplan.envelope)")
+    data = read_json(path, DataFileError, "the envelope")
+    if not isinstance(data, dict) or data.get("format") != "cpqplan.envelope":
+        raise DataFileError("not an envelope's JSON (format cpqplan.envelope)", source=str(path), field="format")
+    if not isinstance(data.get("cells"), list) or not all(isinstance(c, dict) for c in data["cells"]):
+        raise DataFileError("must be a list of cells", source=str(path), field="cells")
     fields = set(Cell.__dataclass_fields__)
-    cells = [Cell(**{k: v for k, v in c.items() if k in fields}) for c in data["cells"]]
+    cells = []
+    for i, c in enumerate(data["cells"]):
+        missing = sorted(fields - set(c))
+        if missing:
+            raise DataFileError(f"lacks {', '.join(missing)}", source=str(path), field=f"cells[{i}]")
+        cells.append(Cell(**{k: v for k, v in c.items() if k in fields}))
     unknown = sorted({c.robot for c in cells} - {r.name for r in ROBOTS})
     if unknown:
-        raise ValueError(f"{path} has robots this experiment does not know: {', '.join(unknown)}")
+        raise DataFileError(f"robots this experiment does not know: {', '.join(unknown)}", source=str(path),
+                            field="cells")
     return cells
 
 
@@ -186,9 +197,12 @@ def load_envelopes(paths: Sequence[Path]) -> list[Cell]:
         for c in load_cells(path):
             key = (c.robot, c.approach, c.height)
             if key in seen:
-                raise ValueError(f"{seen[key]} and {path} both hold {c.robot}, Approach {c.approach}, {c.height:g} cm")
+                raise DataFileError(f"{seen[key]} and {path} both hold {c.robot}, Approach {c.approach}, "
+                                    f"{c.height:g} cm", source=str(path), field="cells")
             seen[key] = path
             cells.append(c)
+    if not cells:
+        raise DataFileError("the envelopes hold no cells", source=", ".join(map(str, paths)), field="cells")
     return cells
 
 

@@ -95,8 +95,7 @@ class Summary:
 def lowest_approach2(report_of: Callable[[str], ClimbReport], model_parameters: dict[str, Any]) -> ClimbReport:
     """The planned climb at the lowest whole-cm height where the model gives Approach 2, found by planning
     upwards from the derived Approach 1 limit (``Thresholds``) until the plan is Approach 2."""
-    cm = {k: float(model_parameters[k].to("cm").magnitude) for k in ("f_length", "b_length", "drop")}
-    t = Thresholds.of(cm["f_length"], cm["b_length"], cm["drop"])
+    t = Thresholds.of_model(model_parameters)
     height = math.floor(t.approach1_up_to) + 1
     while height <= t.approach2_up_to:
         report = report_of(f"{height:g}")

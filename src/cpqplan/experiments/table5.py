@@ -104,9 +104,8 @@ class Table5:
 
 def approach2_height(model: str | Path | None = None) -> str:
     """An Approach 2 step height for the model's robot: halfway between the two derived thresholds."""
-    params = load_problem(negotiator_model(model), "forward").model.parameters
-    cm = {k: params[k].to("cm").magnitude for k in ("f_length", "b_length", "drop")}
-    t = Thresholds.of(cm["f_length"], cm["b_length"], cm["drop"])
+    compiled = load_problem(negotiator_model(model), "forward").model
+    t = Thresholds.of_model(compiled.parameters, compiled.source)
     return f"{round((t.approach1_up_to + t.approach2_up_to) / 2)} cm"
 
 
