@@ -83,6 +83,9 @@ def test_status_exit_codes(wall_model):
     (["plan", "nosuch"], 4, "no shipped model 'nosuch'"),
     (["plan", "bathtub", "-s", "drain"], 4, "no scenario named 'drain'"),
     (["validate", "bathtub", "missing.json"], 5, "cannot read the plan file"),
+    (["plan", "bathtub", "--max-memory", "1"], 2, "use --engine astar or bfs"),
+    (["plan", "bathtub", "--engine", "bfs", "--heuristic", "total"], 2, "--heuristic is the astar engine's"),
+    (["plan", "bathtub", "--closest", "--horizon", "3", "--count"], 2, "so not with --closest"),
 ])
 def test_bad_input_exit_codes(args, code, text):
     result = run(*args)

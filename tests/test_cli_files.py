@@ -1,7 +1,8 @@
-"""The command line's files: what plan files record, output paths that cannot be written, problem files.
+"""The command line's files and early checks: what plan files record, output paths that cannot be
+written, problem and envelope files, and the experiments' arguments.
 
-Every bad path is refused before any work (exit 2) or, when only writing shows it, with an output error
-(exit 8); neither leaves a file behind.
+Every bad path or value is refused before any work (exit 2, or the input file's own code) or, when only
+writing shows it, with an output error (exit 8); none leaves a file behind.
 """
 
 from __future__ import annotations

@@ -135,12 +135,21 @@ def test_inconsistent_initial_state_is_a_problem_error(stuck_tank):
 
 def test_counting_plans_of_the_minimal_length():
     problem = cpqplan.load_problem(cpqplan.shipped_model("two_tanks"), "fill")
-    count, plans = cpsat.count_plans(problem, 4, collect=True, options=ONE)
-    assert count == len(plans) == 2
+    count, plans, complete = cpsat.count_plans(problem, 4, collect=True, options=ONE)
+    assert count == len(plans) == 2 and complete
     assert all(cpqplan.validate_plan(problem, p).valid for p in plans)
     assert len({tuple(p.states) for p in plans}) == 2
     numeric = cpqplan.load_problem(cpqplan.shipped_model("two_tanks"), "fill_numeric")
     assert cpsat.count_plans(numeric, 4, options=ONE)[0] == 2  # witnesses never make a plan count twice
+
+
+def test_a_count_cut_short_by_the_time_out_says_it_is_a_lower_bound():
+    spec = tanks(4)
+    problem = cpqplan.build_problem(cpqplan.compile_model(spec), spec.scenarios["fill"])
+    whole = cpsat.count_plans(problem, 10, options=ONE)
+    assert (whole.number, whole.complete) == (256, True)
+    cut = cpsat.count_plans(problem, 10, options=cpsat.SolverOptions(workers=1, timeout=0.01))
+    assert not cut.complete and cut.number < 256
 
 
 def test_tanks_family_scales_linearly_in_plan_length():

@@ -182,9 +182,9 @@ def plan_cmd(
     max_horizon: Annotated[int, typer.Option(min=0, help="Largest horizon 'auto' tries.")] = 256,
     growth: Annotated[str, typer.Option(help="How 'auto' grows the horizon: geometric (doubling) or linear.")
                       ] = "geometric",
-    heuristic: Annotated[HeuristicChoice, typer.Option(
-        help="astar: max (MaxQMD, admissible), total (TotalQMD, not admissible), zero (uniform cost)."
-    )] = HeuristicChoice.max,
+    heuristic: Annotated[HeuristicChoice | None, typer.Option(
+        help="astar: max (MaxQMD, admissible; the default), total (TotalQMD, not admissible), zero (uniform cost)."
+    )] = None,
     qmd: Annotated[QmdChoice, typer.Option(
         help="cpsat: QMD to the goal as a secondary objective (summed over the steps before the goal).")
     ] = QmdChoice.none,
@@ -225,20 +225,31 @@ def plan_cmd(
         raise typer.BadParameter("--all, --count, --closest, --qmd, --min-actions and --gentle need --engine cpsat")
     if closest and bound in (None, "auto"):
         raise typer.BadParameter("--closest needs a fixed --horizon N", param_hint="--closest")
+    if closest and (enumerate_all or count):
+        raise typer.BadParameter("--all and --count count plans that reach the goal, so not with --closest",
+                                 param_hint="--closest")
+    if engine == EngineChoice.cpsat and (max_expansions is not None or max_memory is not None):
+        raise typer.BadParameter("--max-expansions and --max-memory bound the explicit engines: use "
+                                 "--engine astar or bfs", param_hint="--engine")
+    if engine != EngineChoice.astar and heuristic is not None:
+        raise typer.BadParameter("--heuristic is the astar engine's", param_hint="--heuristic")
     try:
         prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative)
         result = solve(prob, engine=engine.value, horizon=bound, max_horizon=max_horizon, growth=growth,
-                       heuristic=heuristic.value, qmd=qmd.value, min_actions=min_actions, gentle=gentle,
-                       closest=closest, workers=workers, seed=seed, timeout=timeout, max_expansions=max_expansions,
-                       max_memory_mb=max_memory, verbose=verbose, transitions=transitions)
+                       heuristic=(heuristic or HeuristicChoice.max).value, qmd=qmd.value, min_actions=min_actions,
+                       gentle=gentle, closest=closest, workers=workers, seed=seed, timeout=timeout,
+                       max_expansions=max_expansions, max_memory_mb=max_memory, verbose=verbose,
+                       transitions=transitions)
         verdict = None
         if validate and result.plan is not None:  # a closest approach is checked as a trajectory
             verdict = validate_plan(prob, result.plan, reach_goal=not result.stats.get("closest_approach", False))
         plans = []
         if (enumerate_all or count) and result.plan is not None:
-            number, plans = cpsat.count_plans(prob, result.plan.length, collect=enumerate_all,
-                                              options=cpsat.SolverOptions(timeout=timeout))
+            left = None if timeout is None else max(timeout - result.stats.get("seconds", 0.0), 0.001)
+            number, plans, complete = cpsat.count_plans(prob, result.plan.length, collect=enumerate_all,
+                                                        options=cpsat.SolverOptions(timeout=left))
             result.stats["plans_of_minimal_length"] = number
+            result.stats["plans_counted_in_full"] = complete
     except typer.BadParameter:
         raise
     except Exception as exc:
@@ -256,7 +267,9 @@ def plan_cmd(
         for i, p in enumerate(plans, 1):
             console.print(render.plan_table(p, f"Plan {i} of {len(plans)}"))
         if "plans_of_minimal_length" in result.stats:
-            console.print(f"plans of length {result.plan.length}: {result.stats['plans_of_minimal_length']}")
+            stopped = "" if result.stats["plans_counted_in_full"] else "at least "
+            console.print(f"plans of length {result.plan.length}: {stopped}{result.stats['plans_of_minimal_length']}"
+                          + ("" if not stopped else " (the count stopped at the time-out)"))
         if verdict is not None:
             console.print(f"validator: {verdict}")
     if verdict is not None and not verdict.valid:

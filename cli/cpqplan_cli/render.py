@@ -68,7 +68,8 @@ def print_result(console: Console, result: PlanResult) -> None:
     if "expanded" in stats:
         detail = f"expanded {stats['expanded']}  generated {stats['generated']}"
     else:
-        tried = ", ".join(str(h["horizon"]) for h in stats.get("horizons", [])) or str(stats.get("horizon"))
+        tried = ", ".join(str(h["horizon"]) for h in stats.get("horizons") or []) or str(stats.get("horizon", "-"))
+        tried = "-" if tried == "None" else tried
         counts = "".join(f"  {k} {stats[k]}" for k in ("branches", "conflicts") if stats.get(k) is not None)
         detail = f"horizons {tried}{counts}"
         parts = stats.get("objective", {})

@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 from ortools.sat.python import cp_model
 
@@ -241,15 +241,26 @@ def _doubling_step(horizon: int, max_horizon: int) -> int:
     return steps[-1]
 
 
+class PlanCount(NamedTuple):
+    """How many plans of one length there are; ``complete`` False when the count stopped early (the
+    time-out or ``limit``), so ``number`` is a lower bound."""
+
+    number: int
+    plans: list[Plan]
+    complete: bool
+
+
 def count_plans(problem: Problem, length: int, *, options: SolverOptions | None = None,
-                limit: int | None = None, collect: bool = False) -> tuple[int, list[Plan]]:
-    """The number of distinct state sequences that are plans of exactly ``length`` transitions.
+                limit: int | None = None, collect: bool = False) -> PlanCount:
+    """The number of distinct state sequences that are plans of exactly ``length`` transitions, within
+    ``options.timeout`` in all.
 
     Qualitative problems enumerate all solutions directly (every auxiliary literal is a function of
     the states); with witnesses, each found sequence is excluded by a no-good and the model is solved
     again, so different witness values never count as different plans.
     """
     opts = options or SolverOptions()
+    began = time.perf_counter()
     comp = Compilation(problem, length, transitions=opts.transitions, reach=Reachability(problem))
     comp.m.add(comp.length_expr() == length)
     variables = [var for row in comp.v for var in row]
@@ -267,6 +278,9 @@ def count_plans(problem: Problem, length: int, *, options: SolverOptions | None 
     def full() -> bool:
         return limit is not None and len(seen) >= limit
 
+    def left() -> float | None:
+        return None if opts.timeout is None else max(opts.timeout - (time.perf_counter() - began), 0.001)
+
     if comp.w is None:
         class Collector(cp_model.CpSolverSolutionCallback):
             def on_solution_callback(self) -> None:
@@ -276,16 +290,17 @@ def count_plans(problem: Problem, length: int, *, options: SolverOptions | None 
                 if full():
                     self.StopSearch()
 
-        solver = _solver(replace(opts, workers=1), opts.timeout)
+        solver = _solver(replace(opts, workers=1), left())
         solver.parameters.enumerate_all_solutions = True
-        solver.Solve(comp.m, Collector())
-        return len(seen), plans
+        status = solver.Solve(comp.m, Collector())
+        return PlanCount(len(seen), plans, status in (cp_model.OPTIMAL, cp_model.INFEASIBLE) and not full())
     while not full():
-        solver = _solver(opts, opts.timeout)
-        if solver.Solve(comp.m) not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
-            break
+        solver = _solver(opts, left())
+        status = solver.Solve(comp.m)
+        if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+            return PlanCount(len(seen), plans, status == cp_model.INFEASIBLE)
         key = tuple(solver.Value(v) for v in variables)
         record(key)
         chosen = [comp.b[t][x][key[t * width + x]] for t in range(length + 1) for x in range(width)]
         comp.m.add_bool_or([lit.Not() for lit in chosen])
-    return len(seen), plans
+    return PlanCount(len(seen), plans, False)

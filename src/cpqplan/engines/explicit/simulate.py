@@ -48,6 +48,8 @@ def simulate(problem: Problem, depth: int, *, hold_controls: bool = True,
     controls = problem.model.controls
 
     def record(path: list[Node], end: End) -> None:
+        if len(behaviours) >= max_behaviours:
+            return
         states = [n.state for n in path]
         bounds = [n.box for n in path] if problem.quantitative else None
         behaviours.append(Behaviour(Plan(problem.model, states, problem.semantics, problem.quantitative,
