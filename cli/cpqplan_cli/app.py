@@ -1,7 +1,8 @@
 """The ``cpqplan`` command line: models, plan, simulate, validate.
 
 Exit codes (README, "Exit codes"): a plan status maps to its own code (0 for SOLVED_OPTIMALLY);
-bad input exits 2 (usage), 3 (model), 4 (problem) or 5 (plan file); an INVALID plan exits 6.
+bad input exits 2 (usage), 3 (model), 4 (problem) or 5 (plan or data file); an INVALID plan exits 6;
+a failed write exits 8 and an unreachable Dask scheduler 9.
 """
 
 from __future__ import annotations
