@@ -419,11 +419,13 @@ def sweep_cmd(
         console.print_json(json.dumps([r.flat() for r in rows]))
         return
     table = Table(title=f"sweep of {label} ({engine.value})", header_style="bold")
-    for col in (*sets, "horizon", "status", "length", "seconds", "branches", "conflicts", "expanded"):
+    for col in (*sets, "horizon", "status", "length", "objective", "seconds", "branches", "conflicts", "expanded"):
         table.add_column(col)
     for r in rows:
+        objective = ", ".join(f"{k} {v}" for k, v in r.objective.items() if k != "length") or "-"
         table.add_row(*r.config.values(), str(r.horizon), r.status + (f" ({r.error})" if r.error else ""),
-                      _cell(r.length), f"{r.seconds:.3f}", _cell(r.branches), _cell(r.conflicts), _cell(r.expanded))
+                      _cell(r.length), objective, f"{r.seconds:.3f}", _cell(r.branches), _cell(r.conflicts),
+                      _cell(r.expanded))
     console.print(table)
 
 
