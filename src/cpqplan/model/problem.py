@@ -105,11 +105,15 @@ class Problem:
         plan files record."""
         return self.model.overrides
 
-    def where(self, part: str) -> tuple[str | None, str]:
-        """(file, field) naming ``part`` of this problem (e.g. "initial") in error messages."""
-        if self.origin:
-            return self.origin, part
-        return self.model.source, f"scenarios.{self.scenario}.{part}" if self.scenario else part
+    def initial_error(self, explanation: str | None = None) -> ProblemError:
+        """The error for an initial state no state fits: ``explanation`` of the rule it breaks, or (None)
+        that its values pass the rules but no numeric witnesses fit them. It names the problem file, or
+        the model's scenario."""
+        source, field = (self.origin, "initial") if self.origin else (
+            self.model.source, f"scenarios.{self.scenario}.initial" if self.scenario else "initial")
+        reason = explanation or ("no numeric witness values fit the initial state (its landmark values and "
+                                 "the sum/minus/mult constraints conflict)")
+        return ProblemError(reason, source=source, field=field)
 
     def goal_holds(self, state: tuple[tuple[int, int], ...]) -> bool:
         return all(vs.contains(*state[i]) for i, vs in self.goal.items())

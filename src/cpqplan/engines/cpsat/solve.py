@@ -17,7 +17,6 @@ from typing import Any, Literal, NamedTuple
 
 from ortools.sat.python import cp_model
 
-from ...errors import ProblemError
 from ...model.problem import Problem
 from ...plan import Plan
 from ...status import Status
@@ -159,11 +158,7 @@ def check_initial(problem: Problem, *, encoding: Encoding | None = None) -> None
     if solver.Solve(probe.m) != cp_model.INFEASIBLE:
         return
     space = StateSpace(problem)
-    source, field = problem.where("initial")
-    if space.initial_states():
-        raise ProblemError("no numeric witness values fit the initial state (its landmark values and the "
-                           "sum/minus/mult constraints conflict)", source=source, field=field)
-    raise ProblemError(space.explain_initial(), source=source, field=field)
+    raise problem.initial_error(None if space.initial_states() else space.explain_initial())
 
 
 def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["linear", "geometric"] = "geometric",

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from ...errors import ProblemError
 from ...model.problem import Problem
 from ...plan import Plan
 from ...semantics.intervals import Box, Propagator
@@ -61,9 +60,8 @@ class PlanningTask:
     def initial_nodes(self) -> list[Node]:
         nodes = []
         states = self.space.initial_states()
-        source, field = self.problem.where("initial")
         if not states:
-            raise ProblemError(self.space.explain_initial(), source=source, field=field)
+            raise self.problem.initial_error(self.space.explain_initial())
         for state in states:
             box = None
             if self.propagator is not None:
@@ -72,8 +70,7 @@ class PlanningTask:
                     continue
             nodes.append(Node(state, box, 0, self._mask(state, 0)))
         if not nodes:
-            raise ProblemError("no numeric witness values fit the initial state (its landmark values and the "
-                               "sum/minus/mult constraints conflict)", source=source, field=field)
+            raise self.problem.initial_error()
         return nodes
 
     def cost(self, node: Node) -> int:
