@@ -10,6 +10,7 @@ the check is a relaxation of the witness semantics: a plan with a valid witness 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Iterable, Sequence
 
 from ..model import constraints as C
@@ -29,6 +30,8 @@ class Propagator:
     def __init__(self, model: CompiledModel) -> None:
         self.model = model
         self._forms: dict[C.Constraint, LinearForm | ProductForm] = {}
+        # per quantity, its magnitudes' bounds (asked for every quantity of every successor)
+        self._bounds = [[q.bounds(m) for m in range(q.top + 1)] for q in model.quantities]
 
     def _form(self, con: C.Constraint) -> LinearForm | ProductForm | None:
         if con not in self._forms:
@@ -41,7 +44,7 @@ class Propagator:
         return self._forms[con]
 
     def magnitude_box(self, state: State) -> Box:
-        return tuple(q.bounds(state[i][0]) for i, q in enumerate(self.model.quantities))
+        return tuple([bounds[m] for bounds, (m, _) in zip(self._bounds, state, strict=True)])
 
     def initial(self, state: State, active: Iterable[C.Constraint]) -> Box | None:
         return self.narrow(list(self.magnitude_box(state)), active)
@@ -82,34 +85,63 @@ class Propagator:
         return self.narrow(box, active)
 
     def narrow(self, box: list[Bounds], active: Iterable[C.Constraint]) -> Box | None:
+        """Bounds consistency to a fixpoint: a form runs again only when a quantity it reads changed
+        (at most MAX_ROUNDS runs of each form on average; narrowing is sound wherever it stops)."""
+        if any(lo > hi for lo, hi in box):
+            return None
         forms = [f for f in (self._form(c) for c in active) if f is not None]
-        for _ in range(MAX_ROUNDS):
-            changed = False
-            for form in forms:
-                update = _narrow_linear(form, box) if isinstance(form, LinearForm) else _narrow_product(form, box)
-                if update is None:
-                    return None
-                changed |= update
-            if any(lo > hi for lo, hi in box):
+        readers: dict[int, list[int]] = {}
+        for i, form in enumerate(forms):
+            for q in form.reads:
+                readers.setdefault(q, []).append(i)
+        queue = deque(range(len(forms)))
+        queued = [True] * len(forms)
+        budget = MAX_ROUNDS * len(forms)
+        while queue and budget:
+            budget -= 1
+            i = queue.popleft()
+            queued[i] = False
+            form = forms[i]
+            changed = _narrow_linear(form, box) if isinstance(form, LinearForm) else _narrow_product(form, box)
+            if changed is None:
                 return None
-            if not changed:
-                break
+            for q in changed:
+                for j in readers.get(q, ()):
+                    if not queued[j]:
+                        queued[j] = True
+                        queue.append(j)
         return tuple(box)
 
 
-def _narrow_linear(form: LinearForm, box: list[Bounds]) -> bool | None:
-    """Bounds consistency for ``-tol <= Σ c w <= tol``; False if nothing changed, None if empty."""
-    terms = [(q, c, _scaled(box[q], c)) for q, c in form.coefs]
-    total_lo = sum(t[2][0] for t in terms)
-    total_hi = sum(t[2][1] for t in terms)
-    if total_lo > form.tol or total_hi < -form.tol:
+def _narrow_linear(form: LinearForm, box: list[Bounds]) -> list[int] | None:
+    """Bounds consistency for ``-tol <= Σ c w <= tol``: the quantities it narrowed, None if empty.
+
+    The sums of the other terms' bounds are the total minus the term; infinite bounds (all of one sign
+    in each sum) are counted instead of added, since inf - inf is nan."""
+    tol = form.tol
+    terms = []
+    lo_sum = hi_sum = 0
+    lo_inf = hi_inf = 0
+    for q, c in form.coefs:
+        lo, hi = box[q]
+        t_lo, t_hi = (lo * c, hi * c) if c > 0 else (hi * c, lo * c)
+        terms.append((q, c, t_lo, t_hi))
+        if t_lo == -INF:
+            lo_inf += 1
+        else:
+            lo_sum += t_lo
+        if t_hi == INF:
+            hi_inf += 1
+        else:
+            hi_sum += t_hi
+    if (not lo_inf and lo_sum > tol) or (not hi_inf and hi_sum < -tol):
         return None
-    changed = False
-    for j, (q, c, _) in enumerate(terms):
-        rest_lo = sum(t[2][0] for i, t in enumerate(terms) if i != j)
-        rest_hi = sum(t[2][1] for i, t in enumerate(terms) if i != j)
+    changed = []
+    for q, c, t_lo, t_hi in terms:
+        rest_lo = -INF if lo_inf - (t_lo == -INF) else lo_sum - (t_lo if t_lo != -INF else 0)
+        rest_hi = INF if hi_inf - (t_hi == INF) else hi_sum - (t_hi if t_hi != INF else 0)
         # c*w in [-tol - rest_hi, tol - rest_lo]
-        lo_cw, hi_cw = -form.tol - rest_hi, form.tol - rest_lo
+        lo_cw, hi_cw = -tol - rest_hi, tol - rest_lo
         if c > 0:
             new = (_ceil(lo_cw / c), _floor(hi_cw / c))
         else:
@@ -119,15 +151,15 @@ def _narrow_linear(form: LinearForm, box: list[Bounds]) -> bool | None:
             if lo > hi:
                 return None
             box[q] = (lo, hi)
-            changed = True
+            changed.append(q)
     return changed
 
 
-def _narrow_product(form: ProductForm, box: list[Bounds]) -> bool | None:
+def _narrow_product(form: ProductForm, box: list[Bounds]) -> list[int] | None:
     """Narrow z from x*y (x and y are not narrowed back: sound, and enough for a relaxation)."""
     (xlo, xhi), (ylo, yhi) = box[form.x], box[form.y]
     if math.inf in (abs(xlo), abs(xhi), abs(ylo), abs(yhi)):
-        return False
+        return []
     products = [a * b for a in (xlo, xhi) for b in (ylo, yhi)]
     slack = form.b * (max(abs(xlo), abs(xhi)) + max(abs(ylo), abs(yhi))) + form.a
     lo = _ceil((form.b * min(products) - slack) / form.a)
@@ -135,14 +167,9 @@ def _narrow_product(form: ProductForm, box: list[Bounds]) -> bool | None:
     zlo, zhi = max(box[form.z][0], lo), min(box[form.z][1], hi)
     if zlo > zhi:
         return None
-    changed = (zlo, zhi) != box[form.z]
+    changed = [form.z] if (zlo, zhi) != box[form.z] else []
     box[form.z] = (zlo, zhi)
     return changed
-
-
-def _scaled(bounds: Bounds, c: int) -> Bounds:
-    lo, hi = bounds[0] * c, bounds[1] * c
-    return (lo, hi) if c > 0 else (hi, lo)
 
 
 def _ceil(v: float) -> float:

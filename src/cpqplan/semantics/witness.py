@@ -24,6 +24,10 @@ class LinearForm:
     coefs: tuple[tuple[int, int], ...]  # (quantity index, integer coefficient)
     tol: int
 
+    @property
+    def reads(self) -> tuple[int, ...]:
+        return tuple(q for q, _ in self.coefs)
+
 
 @dataclass(frozen=True)
 class ProductForm:
@@ -34,6 +38,11 @@ class ProductForm:
     z: int
     a: int
     b: int
+
+    @property
+    def reads(self) -> tuple[int, ...]:
+        """z is narrowed from x and y, never the other way (intervals.py)."""
+        return (self.x, self.y)
 
 
 def _resolution(model: CompiledModel, qty: int) -> Fraction:

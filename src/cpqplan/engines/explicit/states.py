@@ -10,6 +10,7 @@ checked as soon as all its quantities have values. The cross product is never bu
 from __future__ import annotations
 
 import itertools
+import operator
 from collections.abc import Sequence
 
 from ...model import constraints as C
@@ -23,15 +24,45 @@ State = tuple[Value, ...]
 MAX_FILTER_PRODUCT = 343
 
 
+class _Memo:
+    """A check's verdicts by the values it reads: the search asks the same few combinations of a rule's
+    quantities again and again (in every successor of every state), and each answer is a pure function
+    of the values at its references (``now[q]`` for step 0, ``prev[q]`` for step -1)."""
+
+    __slots__ = ("check", "now", "prev", "verdicts")
+
+    def __init__(self, check, refs) -> None:
+        self.check = check
+        self.now = _getter(sorted(q for step, q in refs if step == 0))
+        self.prev = _getter(sorted(q for step, q in refs if step != 0))
+        self.verdicts: dict[tuple, bool] = {}
+
+    def __call__(self, now: Sequence[Value], prev: State | None) -> bool:
+        key = (self.now(now), self.prev(prev) if prev is not None else None)
+        verdict = self.verdicts.get(key)
+        if verdict is None:
+            def get(step: int, q: int) -> Value:
+                return now[q] if step == 0 else prev[q]  # type: ignore[index]
+            verdict = self.verdicts[key] = self.check(get)
+        return verdict
+
+
+def _getter(qs: list[int]):
+    """The values at ``qs`` of a state, as one hashable key (C speed: this runs millions of times)."""
+    return operator.itemgetter(*qs) if qs else (lambda _values: ())
+
+
 class _Item:
     """A guarded check: where ``guard`` holds, ``con`` must hold (``con`` None: the guard is forbidden)."""
 
-    __slots__ = ("con", "guard", "name", "vars")
+    __slots__ = ("con", "con_holds", "guard", "holds", "name", "vars")
 
     def __init__(self, guard: Condition, con: C.Constraint | None, name: str) -> None:
         self.guard, self.con, self.name = guard, con, name
         refs = set(guard.refs()) | (set(con.refs) if con is not None else set())
         self.vars = tuple(sorted({q for step, q in refs if step == 0}))
+        self.holds = _Memo(lambda get: not guard.holds(get) or (con is not None and holds(con, get)), refs)
+        self.con_holds = None if con is None else _Memo(lambda get: holds(con, get), con.refs)
 
 
 class StateSpace:
@@ -137,7 +168,7 @@ class StateSpace:
                 if not can_false and item.con is None:
                     return None
                 # with the guard decided only the constraint is checked, else the whole implication
-                outcome = self._filter(item.con if not can_false else item, doms, prev)
+                outcome = self._filter(item, doms, prev, whole=can_false)
                 if outcome is None:
                     return None
                 narrowed, enforced = outcome
@@ -147,38 +178,33 @@ class StateSpace:
             pending = undecided
         return pending
 
-    def _filter(self, check: C.Constraint | _Item, doms: list[list[Value]], prev: State | None
+    def _filter(self, item: _Item, doms: list[list[Value]], prev: State | None, *, whole: bool
                 ) -> tuple[bool, bool] | None:
-        """Keep only supported values of the quantities of a constraint (or of a whole guarded item).
+        """Keep only supported values of the quantities of a whole guarded item (``whole``), or of its
+        constraint alone once the guard is decided true.
 
         Returns (narrowed, enforced) — enforced when every remaining combination now satisfies it (it
         reads at most one quantity of this state), so it need not be checked again — or None when no
         combination satisfies it.
         """
-        if isinstance(check, _Item):
-            vars_ = list(check.vars)
-            item = check
-
-            def satisfied(get) -> bool:
-                return not item.guard.holds(get) or (item.con is not None and holds(item.con, get))
+        if whole:
+            vars_ = list(item.vars)
+            satisfied = item.holds
         else:
-            vars_ = sorted({q for step, q in check.refs if step == 0})
-            con = check
-
-            def satisfied(get) -> bool:
-                return holds(con, get)
+            vars_ = sorted({q for step, q in item.con.refs if step == 0})
+            satisfied = item.con_holds
         size = 1
         for q in vars_:
             size *= len(doms[q])
         if size > MAX_FILTER_PRODUCT:
             return (False, False)
         supported: list[set[Value]] = [set() for _ in vars_]
-        position = {q: i for i, q in enumerate(vars_)}
+        now: list[Value] = [(0, 0)] * len(doms)
         satisfiable = False
         for combo in itertools.product(*(doms[q] for q in vars_)):
-            def get(step: int, q: int, combo=combo) -> Value:
-                return combo[position[q]] if step == 0 else prev[q]  # type: ignore[index]
-            if satisfied(get):
+            for q, v in zip(vars_, combo, strict=True):
+                now[q] = v
+            if satisfied(now, prev):
                 satisfiable = True
                 for i, v in enumerate(combo):
                     supported[i].add(v)
@@ -201,14 +227,6 @@ class StateSpace:
         values: list[Value] = [(0, 0)] * len(doms)
         out: list[State] = []
 
-        def get(step: int, q: int) -> Value:
-            return values[q] if step == 0 else prev[q]  # type: ignore[index]
-
-        def ok(item: _Item) -> bool:
-            if not item.guard.holds(get):
-                return True
-            return item.con is not None and holds(item.con, get)
-
         def extend(i: int) -> None:
             if i == len(order):
                 out.append(tuple(values))
@@ -216,7 +234,7 @@ class StateSpace:
             q = order[i]
             for v in doms[q]:
                 values[q] = v
-                if all(ok(item) for item in checks[i]):
+                if all(item.holds(values, prev) for item in checks[i]):
                     extend(i + 1)
 
         extend(0)
