@@ -67,6 +67,8 @@ def test_simulate_counts_behaviours():
 def test_status_exit_codes(wall_model):
     blocked = wall_model
     assert run("plan", str(blocked), "--engine", "astar").exit_code == 11  # UNSOLVABLE_PROVEN
+    proven = run("plan", str(blocked))
+    assert proven.exit_code == 11 and "horizons -" in proven.output and "reachability fixpoint" in proven.output
     assert run("plan", str(blocked), "--engine", "astar", "--horizon", "1").exit_code == 12  # UNSOLVABLE_INCOMPLETELY
     assert run("plan", str(blocked), "--max-horizon", "6").exit_code == 12  # cpsat: no plan within the bound
     assert run("plan", str(blocked), "--engine", "astar", "--timeout", "0").exit_code == 13  # TIMEOUT

@@ -124,6 +124,7 @@ def test_unreachable_goal_is_proven(wall_model):
     path = wall_model
     result = cpsat.plan_auto(cpqplan.load_problem(path), options=ONE)
     assert result.status is Status.UNSOLVABLE_PROVEN
+    assert result.stats["horizons"] == []  # the reachability fixpoint proves it: no horizon is solved
     assert cpqplan.plan(cpqplan.load_problem(path)).status is Status.UNSOLVABLE_PROVEN
 
 

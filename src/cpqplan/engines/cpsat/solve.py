@@ -177,6 +177,13 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
     tried: list[dict[str, Any]] = []
     if start is None:
         first = reach.first_goal_layer(max_horizon)
+        in_time = opts.timeout is None or time.perf_counter() - began < opts.timeout
+        if first is None and in_time and reach.unreachable(max_horizon) and not objective.closest:
+            # proven without a solve: report no horizon as tried
+            check_initial(problem, encoding=encoding)
+            return PlanResult(Status.UNSOLVABLE_PROVEN, None, "cpsat",
+                              {"engine": "cpsat", "horizons": [], "seconds": round(time.perf_counter() - began, 6)},
+                              "the goal is unreachable from the initial state (reachability fixpoint)")
         start = first if first is not None else max_horizon
     horizon = min(max_horizon, max(start, 0))
     while True:
