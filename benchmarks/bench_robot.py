@@ -3,7 +3,7 @@
 Three situations, each ``--seconds`` of simulated time from a fresh MjData, median over ``--repeats``: driving
 on flat ground, turning in place (the contact-heaviest case), and the open-loop 10 cm climb. The executor
 calls observe() every tick, so the second figure is what closed-loop execution can reach. Target: >= 50x real
-time for bare stepping (DESIGN.md section 4 measured 58x in a prototype).
+time for bare stepping (a planar prototype ran at 58x).
 
     python benchmarks/bench_robot.py [--repeats 5] [--seconds 5] [--json out.json]
 """

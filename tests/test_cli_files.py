@@ -147,7 +147,7 @@ def test_experiment_inputs_are_checked_before_any_work(tmp_path):
     cases = [
         (["climb", "--step-height", "0"], 2, "a step height must be a positive, finite length"),
         (["climb", "--step-height", "1e400"], 2, "a step height must be a positive, finite length"),
-        (["experiment", "learning", "--heights", ",", "-o", str(out)], 2, "no heights given"),
+        (["experiment", "learning", "--heights", ",", "--no-approach2", "-o", str(out)], 2, "nothing to run"),
         (["experiment", "learning", "--heights", "10,-5", "-o", str(out)], 2, "positive, finite length"),
         (["experiment", "heights", "--executor", "dask", "--scheduler", "junk"], 2, "is not an address like"),
         (["experiment", "table5", "--model", str(fake)], 3, "not a Negotiator model: it has no parameter f_length"),

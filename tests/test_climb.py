@@ -83,8 +83,9 @@ def test_no_plan_means_no_execution(tmp_path):
 
 @pytest.mark.slow
 def test_the_50cm_approach2_plan_is_executed_and_its_failure_measured():
-    # DESIGN.md section 4: with 30 cm flippers the centre of mass cannot rise high enough to tip the base over
-    # a 50 cm top. The plan is Approach 2 and refines; the simulated robot does not get up (docs/execution.md).
+    # docs/models/negotiator-statics.md: with 30 cm flippers the centre of mass rises to tip the base over a
+    # 50 cm top with a 2.3 cm margin. The plan is Approach 2 and refines; the simulated robot does not get up
+    # (docs/execution.md).
     report = climb("50", workers=1)
     assert report.approach.startswith("Approach 2") and report.refinement.status == "optimal"
     r = report.rollout

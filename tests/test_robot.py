@@ -65,7 +65,7 @@ def test_com_offset_matches_mujoco_and_sits_ahead_and_low(theta_f: float) -> Non
     com = data.subtree_com[world.model.body("base").id] - centre
     ahead, up = params.com_offset(theta_f)
     assert (com[0], com[2]) == pytest.approx((ahead, up), abs=1e-6)
-    assert ahead >= 0.03  # the climb needs the COM >= 3 cm ahead of the base centre (DESIGN.md section 4)
+    assert ahead >= 0.03  # the climb needs the COM >= 3 cm ahead of the base centre (docs/robot.md)
     assert -0.025 < up < -0.01 or theta_f != 0.0
 
 

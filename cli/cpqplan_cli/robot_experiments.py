@@ -18,7 +18,8 @@ console = Console()
 
 @experiment_app.command("learning")
 def learning_cmd(
-    heights: Annotated[str, typer.Option(help="Approach 1 step heights, cm, comma-separated.")] = "10,15,20",
+    heights: Annotated[str, typer.Option(help="Approach 1 step heights, cm, comma-separated ('' for none: "
+                                              "Approach 2 only).")] = "10,15,20",
     approach2: Annotated[bool, typer.Option("--approach2/--no-approach2",
                                             help="Add the lowest height where the model gives Approach 2.")] = True,
     seeds: Annotated[int, typer.Option(min=1, help="Seeds per height and arm (seed s: perturbation s).")] = 20,
@@ -42,8 +43,10 @@ def learning_cmd(
     from .app import _check_scheduler, _fail
 
     chosen = tuple(h.strip() for h in heights.split(",") if h.strip())
-    if not chosen:
-        raise typer.BadParameter("no heights given (e.g. 10,15,20)", param_hint="--heights")
+    if not chosen and not approach2:
+        # no heights is an Approach 2-only run; with --no-approach2 as well there is nothing to run
+        raise typer.BadParameter("no heights given (e.g. 10,15,20) and --no-approach2: nothing to run",
+                                 param_hint="--heights")
     for h in chosen:
         try:
             height_text(h)

@@ -43,7 +43,7 @@ PAPER: dict[tuple[tuple[str, ...], int], dict[str, float | None]] = {
     (GOAL_SETS[4], 1): {"qual-max": 9.26e8, "qual-total": 1.37e8, "quant-max": 3.71e8, "quant-total": 1.05e8},
     (GOAL_SETS[0], 2): {"qual-max": None, "qual-total": None, "quant-max": 1.80e9, "quant-total": 2.19e9},
 }
-PROLOG_LIPS = 12e6  # SWI-Prolog's inferences per second on these machines (DESIGN.md section 5)
+PROLOG_LIPS = 12e6  # SWI-Prolog's inferences per second, measured on these machines
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ class RobotParams:
 
     # --- physical: tracks -----------------------------------------------------------------------
     track_radius: float = 0.05  # roller radius = half the track height; P lies this far below the axle
-    track_width: float = 0.12  # each track's width (DESIGN.md section 4)
+    track_width: float = 0.12  # each track's width
     track_gauge: float = 0.34  # distance between the track centre lines (y = +-17 cm)
     track_rollers: int = 5  # rollers along each main track, both ends included (they carry the load)
     flipper_rollers: int = 2  # the flipper's axle pulley and tip pulley
