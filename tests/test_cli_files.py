@@ -152,12 +152,77 @@ def test_experiment_inputs_are_checked_before_any_work(tmp_path):
         (["experiment", "heights", "--executor", "dask", "--scheduler", "junk"], 2, "is not an address like"),
         (["experiment", "table5", "--model", str(fake)], 3, "not a Negotiator model: it has no parameter f_length"),
         (["run", "bathtub", "--perturb", "3", "-o", str(out)], 2, "has no simulator, so a perturbation"),
+        (["run", "negotiator_step", "--perturb", "-1", "-o", str(out)], 2, "greater than or equal to 0"),
+        (["run", "negotiator_step", "--video", "avi", "-o", str(out)], 2, "'avi' is not a recording kind"),
+        (["climb", "--step-height", "10 deg"], 2, "'10 deg' is not a length"),
+        (["climb", "--step-height", "20 percent"], 2, "'20 percent' is not a length"),
+        (["climb", "--video", str(out / "climb.avi")], 2, "'avi' is not a recording kind"),
     ]
     for args, code, reason in cases:
         result = run(*args)
         assert result.exit_code == code, (args, result.output)
         assert reason in text(result), args
     assert not out.exists()
+
+
+def test_a_video_without_a_gl_backend_is_refused_before_planning(tmp_path, monkeypatch):
+    # with no headless GL library, recording would fail only after planning and executing (exit 16)
+    import ctypes.util
+
+    import cpqplan.pipeline as pipeline
+
+    monkeypatch.setattr(ctypes.util, "find_library", lambda name: None)
+    out = tmp_path / "out"
+    for args in (["run", "negotiator_step", "--video", "gif", "-o", str(out)],
+                 ["climb", "--step-height", "10", "--video", str(out / "climb.gif")]):
+        result = run(*args)
+        assert result.exit_code == 2 and "no headless GL backend to render with" in text(result), args
+    with pytest.raises(cpqplan.errors.ArgumentError, match="no headless GL backend"):
+        pipeline.run("negotiator_step", video="gif", out=out)
+    assert not out.exists()
+
+
+def test_run_checks_its_library_arguments_before_planning(tmp_path):
+    import cpqplan.pipeline as pipeline
+
+    for kwargs, field in (({"video": "gif"}, "video"), ({"max_time": -1}, "max_time"),
+                          ({"learn_budget": -5}, "learn_budget"), ({"workers": 0}, "workers"),
+                          ({"max_horizon": -1}, "max_horizon")):
+        with pytest.raises(cpqplan.errors.ArgumentError) as err:
+            pipeline.run("bathtub", **kwargs)
+        assert err.value.field == field, kwargs
+
+
+def test_a_report_folder_holds_only_this_runs_files(tmp_path):
+    out = tmp_path / "report"
+    assert run("run", "bathtub", "-o", str(out)).exit_code == 0
+    (out / "climb.gif").write_bytes(b"GIF89a")  # as if an earlier run had recorded one
+    assert {"plan.json", "plan.png", "refinement.json"} <= {p.name for p in out.iterdir()}
+    result = run("run", "bathtub", "--max-horizon", "1", "-o", str(out))
+    assert result.exit_code == 12  # no plan of length <= 1
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "summary.md"]
+    assert "Files: `summary.md`, `summary.json`" in (out / "summary.md").read_text()
+
+
+def test_files_are_written_whole_or_not_at_all(tmp_path):
+    from cpqplan.writing import atomic, write_json
+
+    target = tmp_path / "new" / "deeper" / "data.json"
+    write_json(target, {"a": 1})  # the missing folders are made
+    assert json.loads(target.read_text()) == {"a": 1}
+    with pytest.raises(RuntimeError), atomic(target) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("the writer failed")
+    assert json.loads(target.read_text()) == {"a": 1}  # the old file stands, no temporary is left
+    assert [p.name for p in target.parent.iterdir()] == ["data.json"]
+    oct_mode = oct(target.stat().st_mode & 0o777)
+    assert oct_mode == oct(0o666 & ~_umask())
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def test_an_envelope_that_cannot_be_read_back_is_a_data_file_error(tmp_path):

@@ -50,7 +50,7 @@ def test_climb_10cm_reaches_the_goal_and_writes_its_files(tmp_path):
     result = runner.invoke(app, ["climb", "--step-height", "0.1m", "--workers", "1", "--out", str(out),
                                  "--plot", str(plot), "--video", str(video)])
     assert result.exit_code == 0, result.output
-    assert "Approach 1 (fall prevention)" in result.output and "Refined set-points" in result.output
+    assert "Approach 1 (fall prevention)" in result.output and "Commanded set-points (refined" in result.output
     summary = json.loads((out / "summary.json").read_text())
     assert summary["success"] and summary["rollout"]["reason"] == "goal"
     assert summary["refinement"]["status"] == "optimal"

@@ -174,7 +174,7 @@ def test_solve_entry_point_dispatches_engines():
     ({"engine": "ASTAR"}, "engine"), ({"growth": "cubic"}, "growth"), ({"qmd": "sum"}, "qmd"),
     ({"transitions": "bits"}, "transitions"), ({"engine": "astar", "heuristic": "h2"}, "heuristic"),
     ({"horizon": -1}, "horizon"), ({"horizon": 2.7}, "horizon"), ({"horizon": "x"}, "horizon"),
-    ({"workers": -2}, "workers"),
+    ({"workers": -2}, "workers"), ({"max_horizon": -1}, "max_horizon"),
 ])
 def test_solve_refuses_arguments_it_cannot_take(kwargs, field):
     problem = cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill")

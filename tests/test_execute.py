@@ -303,3 +303,26 @@ def test_rollout_files(rollouts, tmp_path):
     assert data["success"] is True and len(data["switches"]) == len(r.switches)
     assert len(data["plan_states"]) == len(r.plan_states) and data["observed_states"]
     assert png.stat().st_size > 20_000 and png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_execute_refuses_what_it_cannot_run_before_building_the_world():
+    bath = load_problem(shipped_model("bathtub"), "fill")
+    bath_plan = cpqplan.solve(bath).plan
+    step = load_problem(shipped_model("negotiator_step"), "forward")
+    statics = load_problem(shipped_model("negotiator_statics"), "forward")
+    still = cpqplan.Plan(step.model, [tuple((0, 0) for _ in step.model.quantities)])
+    cases = [
+        ((bath_plan, bath), {}, "problem", "model 'bathtub' has no simulator"),
+        ((bath_plan, step), {}, "plan", "the plan is for model 'bathtub'"),
+        ((still, statics), {}, "plan", "the plan is for model 'negotiator_step'"),
+        ((still, load_problem(shipped_model("negotiator_step"), "forward", overrides={"h_step": "30 cm"})), {},
+         "plan", "the plan is for parameters"),
+        ((still, step), {"tick": 0}, "tick", "tick must be a positive number"),
+        ((still, step), {"max_time": -5}, "max_time", "max_time must be a positive number"),
+        ((still, step), {"values": [{}, {}]}, "values", "values has 2 states, the plan 1"),
+        ((still, step), {"values": [{"pos_x": 0.0}]}, "values", "values of state 0 lack"),
+    ]
+    for args, kwargs, field, message in cases:
+        with pytest.raises(cpqplan.errors.ArgumentError, match=message) as err:
+            execute(*args, **kwargs)
+        assert err.value.field == field

@@ -45,7 +45,7 @@ def test_run_without_a_simulator_plans_refines_and_reports(tmp_path):
 def test_run_cli_bad_input_exits_with_its_code_and_writes_nothing(tmp_path):
     out = tmp_path / "r"
     bad_video = runner.invoke(app, ["run", "bathtub", "--video", "avi", "--out", str(out)])
-    assert bad_video.exit_code == 2 and "gif, mp4 or png" in bad_video.output
+    assert bad_video.exit_code == 2 and "gif, mp4 or png" in " ".join(bad_video.output.replace("│", " ").split())
     unknown = runner.invoke(app, ["run", "no_such_model", "--out", str(out)])
     assert unknown.exit_code != 0 and "no_such_model" in unknown.output
     bad_set = runner.invoke(app, ["run", "bathtub", "--set", "nonsense", "--out", str(out)])

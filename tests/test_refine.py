@@ -209,3 +209,29 @@ def test_an_lp_clarabel_gives_no_verdict_on_is_solved_by_the_fallback(monkeypatc
     result = refine(plan, problem)
     assert result.status == "optimal"
     _check_values(problem, plan, result)
+
+
+@pytest.mark.parametrize("kwargs,field", [
+    ({"objective": "foo"}, "objective"), ({"t_min": -1}, "t_min"), ({"t_min": math.nan}, "t_min"),
+    ({"margin_floor": math.nan}, "margin_floor"), ({"margin_floor": -0.1}, "margin_floor"),
+    ({"rates": {"nope": 1.0}}, "rates"), ({"rates": {"level": 0}}, "rates"), ({"solver": "NOPE"}, "solver"),
+])
+def test_refine_refuses_arguments_it_cannot_take(kwargs, field):
+    # each an ArgumentError (exit 2) naming the argument, not a cvxpy error, a KeyError or a silent fallback
+    problem, plan = _plan("bathtub", "fill")
+    with pytest.raises(cpqplan.errors.ArgumentError) as err:
+        refine(plan, problem, **kwargs)
+    assert err.value.field == field and err.value.exit_code == 2
+
+
+def test_refine_refuses_a_plan_of_another_model_and_an_empty_plan():
+    problem, plan = _plan("bathtub", "fill")
+    other, _ = _plan("two_tanks", "fill")
+    with pytest.raises(cpqplan.errors.ArgumentError, match="the plan is for model 'bathtub'"):
+        refine(plan, other)
+    with pytest.raises(cpqplan.errors.ArgumentError, match="the plan has no states"):
+        refine(Plan(problem.model, []), problem)
+    result = refine(plan, problem)
+    assert result.value(0, "level") == result.values[0]["level"]
+    with pytest.raises(cpqplan.errors.ArgumentError, match="no value of 'nope' at state 0"):
+        result.value(0, "nope")

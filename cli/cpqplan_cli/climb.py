@@ -24,8 +24,8 @@ def climb_cmd(
     refine_plan: Annotated[bool, typer.Option("--refine/--no-refine",
                                               help="Refine the plan's numbers (cvxpy) before executing.")] = True,
     video: Annotated[Path | None, typer.Option(
-        callback=output_file, help="Write a video of the rollout here: .gif, or .mp4 where ffmpeg is installed "
-                                   "(headless rendering).")] = None,
+        callback=output_file, help="Write a video of the rollout here: .gif, .mp4 where ffmpeg is installed, "
+                                   "or .png for a still of six frames (headless rendering).")] = None,
     plot: Annotated[Path | None, typer.Option(callback=output_file,
                                               help="Write a plot of the rollout here (PNG).")] = None,
     out: Annotated[Path | None, typer.Option("--out", "-o", callback=output_folder,
@@ -49,13 +49,11 @@ def climb_cmd(
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint="--step-height") from exc
     if video is not None:
-        from cpqplan.robot.render import mp4_available
+        from cpqplan.robot.render import video_problem
 
-        kind = video.suffix.lower()
-        if kind not in (".gif", ".mp4") or (kind == ".mp4" and not mp4_available()):
-            raise typer.BadParameter(f"{video.name!r}: write a .gif" + ("" if mp4_available() else
-                                     " (.mp4 needs the ffmpeg program, which is not installed)"),
-                                     param_hint="--video")
+        why = video_problem(video.suffix or video.name)
+        if why:
+            raise typer.BadParameter(f"{video.name}: {why}", param_hint="--video")
     if start not in ("forward", "reverse"):
         raise typer.BadParameter(f"{start!r}: use forward or reverse", param_hint="--start")
     try:
@@ -96,20 +94,22 @@ def _print(report, actions_table) -> None:
     if report.refinement_error:
         console.print(f"refinement failed ({report.refinement_error}): executing with the plan's witnesses",
                       highlight=False)
-    if report.refinement is not None:
-        ref = report.refinement
-        if ref.status == "optimal" and ref.policy is not None:
-            names = list(ref.policy.actions[0].setpoints)
-            points = Table(title=f"Refined set-points ({ref.total_duration:.1f} s planned)", header_style="bold")
-            for col in ("Action", *names, "duration"):
-                points.add_column(col, justify="right")
-            for a in ref.policy.actions:
-                points.add_row(str(a.number), *(f"{a.setpoints[n].value:.1f} {a.setpoints[n].unit}" for n in names),
-                               f"{a.duration:.1f} s")
-            console.print(points)
-        else:
-            console.print("refinement: numerically infeasible: " + ", ".join(v.group.label for v in ref.infeasible[:4])
-                          + " (executing with landmark set-points)", highlight=False)
+    ref = report.refinement
+    if ref is not None and ref.status != "optimal":
+        console.print("refinement: numerically infeasible: " + ", ".join(v.group.label for v in ref.infeasible[:4])
+                      + " (executing with the plan's witnesses)", highlight=False)
+    policy = report.rollout.policy if report.rollout is not None else None
+    if policy is not None:
+        source = (f"refined, {ref.total_duration:.1f} s planned" if ref is not None and ref.status == "optimal"
+                  else "from the plan's witnesses")
+        points = Table(title=f"Commanded set-points ({source})", header_style="bold")
+        for col in ("Action", "track speed", "heading", "flipper", "expected"):
+            points.add_column(col, justify="right")
+        for a in policy.actions:
+            speed = f"{a.speed:.1f} cm/s" if a.speed or not a.arrive else f"creep {a.arrive_speed:.1f} cm/s"
+            points.add_row(str(a.number), speed, f"{a.heading:.0f} deg", f"{a.flipper:.1f} deg",
+                           f"{a.expected_duration:.1f} s")
+        console.print(points)
     r = report.rollout
     view = Table(title="Execution (MuJoCo, closed loop)", header_style="bold")
     for col in ("result", "time to goal", "actions reached", "peak pitch", "peak landing impact", "real time"):

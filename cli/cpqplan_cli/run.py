@@ -22,8 +22,9 @@ def run_cmd(
     set_: SetOpt = None,
     quantitative: QuantOpt = None,
     out: Annotated[Path, typer.Option("--out", "-o", callback=output_folder, help="The report folder.")] = Path("run"),
-    perturb: Annotated[int | None, typer.Option(help="Execute on a robot perturbed by this seed (friction, centre "
-                                                     "of mass, flipper torque; docs/learning.md).")] = None,
+    perturb: Annotated[int | None, typer.Option(
+        min=0, help="Execute on a robot perturbed by this seed (friction, centre of mass, flipper torque; "
+                    "docs/learning.md).")] = None,
     learn_budget: Annotated[int, typer.Option(min=0, help="Learner's trial budget if the refined policy fails "
                                                           "(0: no learning).")] = 200,
     video: Annotated[str | None, typer.Option(help="Also record the final rollout: gif, mp4 (a video) or png (a still "
@@ -39,14 +40,12 @@ def run_cmd(
 
     from cpqplan.pipeline import markdown, run
 
-    if video is not None and video not in ("gif", "mp4", "png"):
-        raise typer.BadParameter(f"{video!r}: use gif, mp4 or png", param_hint="--video")
-    if video == "mp4":
-        from cpqplan.robot.render import mp4_available
+    if video is not None:
+        from cpqplan.robot.render import video_problem
 
-        if not mp4_available():
-            raise typer.BadParameter("mp4 needs the ffmpeg program, which is not installed: use gif",
-                                     param_hint="--video")
+        why = video_problem(video)
+        if why:
+            raise typer.BadParameter(why, param_hint="--video")
     overrides = _overrides(set_)
     try:
         with Progress(TextColumn("{task.description:<8}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),

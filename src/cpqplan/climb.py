@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .domains.negotiator import classify
+from .errors import ArgumentError
 from .execute import Rollout, execute
 from .model.problem import Problem, load_problem
 from .refine import Refinement, optimal_values, refine_or_reason
@@ -67,13 +68,15 @@ def height_text(text: str, unit: str = "cm") -> str:
     """``20`` is 20 cm (the model's length unit); ``0.2m`` or ``200 mm`` keep their own unit."""
     text = str(text).strip()
     if not looks_like_quantity(text):
-        raise ValueError(f"{text!r} is not a length (e.g. 20, 20cm or 0.2m)")
+        raise ArgumentError(f"{text!r} is not a length (e.g. 20, 20cm or 0.2m)")
     quantity = parse_quantity(text)
-    if not quantity.dimensionless and not quantity.check("[length]"):
-        raise ValueError(f"{text!r} is not a length")
+    bare = str(quantity.units) == "dimensionless"  # no unit written: the model's unit
+    # "10 deg" or "20 percent" are dimensionless too, but not lengths
+    if not bare and not quantity.check("[length]"):
+        raise ArgumentError(f"{text!r} is not a length")
     if not (math.isfinite(quantity.magnitude) and quantity.magnitude > 0):
-        raise ValueError(f"{text!r}: a step height must be a positive, finite length")
-    return f"{quantity.magnitude:g} {unit}" if quantity.dimensionless else text
+        raise ArgumentError(f"{text!r}: a step height must be a positive, finite length")
+    return f"{quantity.magnitude:g} {unit}" if bare else text
 
 
 def plan_climb(step_height: str, *, start: str = "forward", quantitative: bool = True,

@@ -20,7 +20,6 @@ best policy found is executed again. With ``out`` it writes a report folder:
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -36,8 +35,12 @@ from .refine import Refinement, optimal_values, refine_or_reason
 from .shipped import resolve_model
 from .solve import PlanResult, solve
 from .status import Status
+from .writing import write_json, write_text
 
 Progress = Callable[[str, int, int], None]  # (stage, done, total)
+VIDEOS = ("gif", "mp4", "png")
+REPORT_FILES = ("plan.json", "plan.png", "refinement.json", "policy.json", "rollout.csv", "rollout.json",
+                "rollout.png", "learning.json", *(f"climb.{kind}" for kind in VIDEOS), "summary.md", "summary.json")
 STAGES = ("plan", "refine", "execute", "learn", "report")
 
 
@@ -59,6 +62,7 @@ class RunReport:
     learning: Any = None  # cpqplan.learn.LearnResult
     stages: dict[str, float] = field(default_factory=dict)
     files: list[str] = field(default_factory=list)
+    video: Path | None = None  # the video or still this run recorded
 
     @property
     def plan(self) -> Plan | None:
@@ -110,7 +114,14 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     perturbed robot (the simulated robot is not the planner's model: what the learner is for);
     ``learn_budget`` 0 turns learning off; ``video`` is ``"gif"``, ``"mp4"`` or ``"png"`` (written to ``out``)."""
     from .robot import simulated
+    from .robot.render import video_problem
 
+    _check_run_arguments(workers=workers, max_horizon=max_horizon, learn_budget=learn_budget,
+                         learn_chains=learn_chains, max_time=max_time)
+    if video is not None:
+        why = "a video is written into the report folder: give out" if out is None else video_problem(video)
+        if why:
+            raise ArgumentError(why, field="video")
     tell = progress or (lambda stage, done, total: None)
     path, source = resolve_model(str(model))
     problem = load_problem(path, scenario, overrides=dict(overrides or {}), quantitative=quantitative, source=source)
@@ -137,6 +148,17 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     return report
 
 
+def _check_run_arguments(**values: float) -> None:
+    """The counts and the time limit `run` takes: whole numbers >= 1 (learn_budget >= 0), a positive time."""
+    for name, value in values.items():
+        least = 0 if name == "learn_budget" else 1
+        if name == "max_time":
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ArgumentError(f"max_time must be a positive number of seconds, not {value!r}", field=name)
+        elif isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ArgumentError(f"{name} must be a whole number >= {least}, not {value!r}", field=name)
+
+
 def _refine(report: RunReport) -> None:
     began = time.perf_counter()
     report.refinement, report.refinement_error = refine_or_reason(report.plan, report.problem)
@@ -158,10 +180,9 @@ def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_
 
         p = sample_perturbation(perturbation) if isinstance(perturbation, int) else perturbation
         robot, report.perturbation = p.apply(robot), p.as_dict()
-    record = None
-    if video is not None and out is not None:
-        Path(out).mkdir(parents=True, exist_ok=True)
-        record = Path(out) / f"climb.{video}"
+    record = report.video = None if video is None or out is None else Path(out) / f"climb.{video}"
+    if record is not None:
+        record.unlink(missing_ok=True)  # an earlier run's: only a recording made now may stand in the report
     tell("execute", 0, 1)
     began = time.perf_counter()
     report.first_rollout = report.rollout = execute(plan, problem, params=robot, max_time=max_time,
@@ -237,16 +258,16 @@ def write_report(report: RunReport, out: Path) -> None:
     from .plan_plot import plot_plan
 
     out.mkdir(parents=True, exist_ok=True)
-    written = [f for f in ("climb.gif", "climb.mp4", "climb.png") if (out / f).exists()]
+    written = [report.video.name] if report.video is not None and report.video.exists() else []
     if report.plan is not None:
-        (out / "plan.json").write_text(json.dumps(report.plan.to_dict(report.status), indent=2) + "\n")
+        write_json(out / "plan.json", report.plan.to_dict(report.status))
         plot_plan(report.plan, out / "plan.png")
         written += ["plan.json", "plan.png"]
     if report.refinement is not None:
-        (out / "refinement.json").write_text(json.dumps(report.refinement.to_dict(), indent=1) + "\n")
+        write_json(out / "refinement.json", report.refinement.to_dict(), indent=1)
         written.append("refinement.json")
     if report.policy is not None:
-        (out / "policy.json").write_text(json.dumps(policy_dict(report.policy), indent=1) + "\n")
+        write_json(out / "policy.json", policy_dict(report.policy), indent=1)
         written.append("policy.json")
     if report.rollout is not None:
         report.rollout.to_csv(out / "rollout.csv")
@@ -254,8 +275,11 @@ def write_report(report: RunReport, out: Path) -> None:
         report.rollout.plot(out / "rollout.png")
         written += ["rollout.csv", "rollout.json", "rollout.png"]
     if report.learning is not None:
-        (out / "learning.json").write_text(json.dumps(report.learning.sampler.state_dict()) + "\n")
+        write_json(out / "learning.json", report.learning.sampler.state_dict(), indent=None)
         written.append("learning.json")
     report.files = [*sorted(written), "summary.md", "summary.json"]
-    (out / "summary.json").write_text(json.dumps(report.summary(), indent=2) + "\n")
-    (out / "summary.md").write_text(markdown(report))
+    for stale in sorted(set(REPORT_FILES) - set(report.files)):
+        # the folder is this run's report: a file an earlier run left would contradict the summary
+        (out / stale).unlink(missing_ok=True)
+    write_json(out / "summary.json", report.summary())
+    write_text(out / "summary.md", markdown(report))

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .plan import Plan
+from .writing import save_figure
 
 MARKERS = {1: "^", -1: "v", 0: "o"}
 
@@ -53,6 +54,5 @@ def plot_plan(plan: Plan, path: str | Path, *, quantities: Sequence[str] | None 
                  "(▲ inc ▼ dec ● std; dotted: a new action)", fontsize=9)
     fig.tight_layout()
     path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)
     return path

@@ -20,7 +20,7 @@ CHOICES: dict[str, tuple[str, ...]] = {"engine": get_args(Engine), "growth": ("l
                                        "transitions": ("table", "clauses")}
 
 
-def check_arguments(problem: Any, horizon: Any, workers: Any, **choices: str) -> None:
+def check_arguments(problem: Any, horizon: Any, workers: Any, max_horizon: Any = 0, **choices: str) -> None:
     """Raise ArgumentError for an argument ``solve`` cannot take, before any work is done."""
     if not isinstance(problem, Problem):
         raise ArgumentError(f"solve needs a Problem (cpqplan.load_problem), not {type(problem).__name__}",
@@ -31,6 +31,9 @@ def check_arguments(problem: Any, horizon: Any, workers: Any, **choices: str) ->
     if not (horizon in (None, "auto") or (isinstance(horizon, int) and not isinstance(horizon, bool)
                                           and horizon >= 0)):
         raise ArgumentError(f"{horizon!r}: a number of transitions (0 or more), 'auto' or None", field="horizon")
+    if isinstance(max_horizon, bool) or not isinstance(max_horizon, int) or max_horizon < 0:
+        raise ArgumentError(f"{max_horizon!r}: the longest plan to try, a number of transitions (0 or more)",
+                            field="max_horizon")
     if workers is not None and (not isinstance(workers, int) or workers < 0):
         raise ArgumentError(f"{workers!r}: a number of CP-SAT workers (0: CP-SAT chooses)", field="workers")
 
@@ -44,8 +47,8 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
           transitions: Literal["table", "clauses"] = "table") -> PlanResult:
     """Plan with the chosen engine. ``horizon`` None means the problem's own, else ``auto``; an argument
     it cannot take raises ArgumentError (a ValueError)."""
-    check_arguments(problem, horizon, workers, engine=engine, growth=growth, heuristic=heuristic, qmd=qmd,
-                    transitions=transitions)
+    check_arguments(problem, horizon, workers, max_horizon, engine=engine, growth=growth, heuristic=heuristic,
+                    qmd=qmd, transitions=transitions)
     if closest and engine == "cpsat" and (horizon if horizon is not None else problem.horizon) in (None, "auto"):
         raise ArgumentError("closest approach needs a fixed horizon", field="horizon")
     if horizon is None:

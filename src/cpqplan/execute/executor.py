@@ -42,7 +42,8 @@ from typing import Any, ClassVar
 import mujoco
 import numpy as np
 
-from ..robot import Drive, RobotParams, build_world, initial_pose, observe
+from ..errors import ArgumentError
+from ..robot import Drive, RobotParams, build_world, initial_pose, observe, simulated
 from .abstraction import Abstraction
 from .matching import goal_holds, unmet
 from .policy import ActionPolicy, Policy, derive_policy
@@ -133,6 +134,30 @@ class _Progress:
         return t - self.since
 
 
+def _check_arguments(plan: Any, problem: Any, *, values: Sequence[Mapping[str, float]] | None, tick: float,
+                     max_time: float) -> None:
+    """What `execute` cannot run, as an ArgumentError before the world is built: a model without a
+    simulator, a plan of another model (or other parameters), unusable times or per-state values."""
+    if not simulated(problem.model):
+        raise ArgumentError(f"model {problem.model.name!r} has no simulator (the Negotiator models have one)",
+                            field="problem")
+    if plan.model.name != problem.model.name or plan.model.parameters != problem.model.parameters:
+        what = "parameters" if plan.model.name == problem.model.name else f"model {plan.model.name!r}"
+        raise ArgumentError(f"the plan is for {what}, not those of the problem's model {problem.model.name!r}",
+                            field="plan")
+    for name, value in (("tick", tick), ("max_time", max_time)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise ArgumentError(f"{name} must be a positive number of seconds, not {value!r}", field=name)
+    if values is not None:
+        names = {q.name for q in plan.model.quantities}
+        if len(values) != len(plan.states):
+            raise ArgumentError(f"values has {len(values)} states, the plan {len(plan.states)}", field="values")
+        for i, row in enumerate(values):
+            missing = sorted(names - set(row))
+            if missing:
+                raise ArgumentError(f"values of state {i} lack {', '.join(missing)}", field="values")
+
+
 def _impact_limit(problem: Any) -> float:
     drop = problem.model.parameters.get("drop")
     metres = float(drop.to("m").magnitude) if drop is not None else 0.05
@@ -145,6 +170,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
     """Run ``plan`` closed-loop from ``problem``'s initial state and return the `Rollout`. ``record`` writes a
     GIF of it (``.mp4``: an MP4, with ffmpeg; ``.png``: a still of six frames; slow: ~0.1 s per frame at
     10 fps); ``values`` (a refinement's per-state numbers) set the policy's set-points."""
+    _check_arguments(plan, problem, values=values, tick=tick, max_time=max_time)
     params = params or RobotParams.from_model(problem.model)
     world = build_world(params, initial_pose(problem, params))
     model, data = world.model, world.data()
@@ -291,7 +317,8 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         plan_states=[{n: plan.label(i, k) for k, n in enumerate(names)} for i in range(len(plan.states))],
         observed_states=observed, series={k: np.asarray(v, dtype=float) for k, v in cols.items()},
         impacts=impacts, peak_pitch=peak_pitch, peak_roll=peak_roll, peak_drop_speed=peak_drop, wall_time=wall,
-        references=ref, last_action=policy.actions[current].number if policy.actions else 0, skills=skills)
+        references=ref, last_action=policy.actions[current].number if policy.actions else 0, skills=skills,
+        policy=policy)
 
 
 def _anticipated_flipper(policy: Policy, current: int) -> float:

@@ -27,6 +27,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from ..errors import ArgumentError
 from ..model import constraints as C
 from ..model.compiled import CompiledModel
 from ..model.quantity import Quantity
@@ -155,7 +156,7 @@ def _deriv_pair(model: CompiledModel) -> tuple[str, str]:
         for con in rule.constraints:
             if isinstance(con, C.Deriv) and model.quantities[con.y[1]].control:
                 return model.quantities[con.x[1]].name, model.quantities[con.y[1]].name
-    raise ValueError("the model has no deriv(position, control) constraint: nothing drives the robot")
+    raise ArgumentError("the model has no deriv(position, control) constraint: nothing drives the robot")
 
 
 SumOf = tuple[C.Rule, Quantity, Quantity, Quantity]  # (its rule, x, y, z) of a sum x + y = z

@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from ..writing import atomic, save_figure, write_text
+
 
 @dataclass
 class Impact:
@@ -42,6 +44,7 @@ class Rollout:
     references: dict[str, float] = field(default_factory=dict)  # x_step, h_step, x_goal (cm)
     last_action: int = 0
     skills: list[str] = field(default_factory=list)  # skill names, index = series["skill"]
+    policy: Any = None  # the executed `cpqplan.execute.Policy`: the set-points the robot was commanded
 
     @property
     def peak_impact(self) -> float:
@@ -67,7 +70,7 @@ class Rollout:
         """The time series, one row per control tick."""
         path = Path(path)
         keys = list(self.series)
-        with path.open("w", newline="") as fh:
+        with atomic(path) as tmp, tmp.open("w", newline="") as fh:
             writer = csv.writer(fh)
             writer.writerow(keys)
             for row in zip(*(self.series[k] for k in keys), strict=True):
@@ -86,8 +89,7 @@ class Rollout:
             "plan_states": self.plan_states,
             "observed_states": [{"t": round(t, 3), "state": s} for t, s in self.observed_states],
         }
-        path.write_text(json.dumps(data, indent=1))
-        return path
+        return write_text(path, json.dumps(data, indent=1))
 
     def plot(self, path: str | Path) -> Path:
         """x, heights, pitch and flipper angle against time; action starts as vertical lines."""
@@ -126,6 +128,4 @@ class Rollout:
         outcome = "success" if self.success else f"failed: {self.reason}"
         axes[0].set_title(f"{outcome}; peak pitch {self.peak_pitch:.1f} deg, peak impact {self.peak_impact:.2f} m/s")
         fig.tight_layout()
-        fig.savefig(path, dpi=90)
-        plt.close(fig)
-        return path
+        return save_figure(fig, path, dpi=90)

@@ -31,6 +31,7 @@ from ..jsonfile import read_json
 from ..model.problem import load_problem
 from ..shipped import shipped_model
 from ..solve import solve
+from ..writing import write_text
 from .envelope import ROBOTS, Cell, Robot
 
 MODELS = {"kinematic": "negotiator_step", "statics": "negotiator_statics"}
@@ -225,7 +226,7 @@ def simulated_text(row: Row) -> str:
 def write(out: Path, rows: Sequence[Row], config: dict[str, Any]) -> None:
     """agreement.csv and agreement.json into ``out``."""
     out.mkdir(parents=True, exist_ok=True)
-    (out / "agreement.csv").write_text(csv_text(rows))
-    (out / "agreement.json").write_text(json.dumps({"format": "cpqplan.agreement", **config,
+    write_text(out / "agreement.csv", csv_text(rows))
+    write_text(out / "agreement.json", json.dumps({"format": "cpqplan.agreement", **config,
                                                     "summary": summary(rows),
                                                     "rows": [r.as_dict() for r in rows]}, indent=1) + "\n")

@@ -33,6 +33,7 @@ from ..jobs import make_executor
 from ..model.loader import load_model
 from ..robot import RobotParams
 from ..shipped import negotiator_model
+from ..writing import save_figure, write_text
 from .learning import commit
 
 APPROACHES = (1, 2)
@@ -235,16 +236,15 @@ def plot(cells: Sequence[Cell], path: Path) -> None:
                  "black: statics limit", fontsize=9)
     ax.grid(axis="x", color="0.9")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def write(out: Path, cells: Sequence[Cell], config: dict[str, Any], source_commit: str | None = None) -> None:
     """envelope.csv, envelope.json and envelope.png into ``out``; ``source_commit``: the commit the skills
     and budget were frozen at (default: the current one)."""
     out.mkdir(parents=True, exist_ok=True)
-    (out / "envelope.csv").write_text(csv_text(cells))
-    (out / "envelope.json").write_text(json.dumps({
+    write_text(out / "envelope.csv", csv_text(cells))
+    write_text(out / "envelope.json", json.dumps({
         "format": "cpqplan.envelope", "commit": source_commit or commit(), **config,
         "boundaries": {f"{r}|{a}": pairs for (r, a), pairs in boundaries(cells).items()},
         "cells": [{**asdict(c), "climbed": c.climbed} for c in cells]}, indent=1) + "\n")

@@ -21,6 +21,7 @@ from ..model.problem import load_problem
 from ..shipped import negotiator_model
 from ..solve import solve
 from ..validate import validate_plan
+from ..writing import save_figure
 
 
 @dataclass(frozen=True)
@@ -143,5 +144,4 @@ def plot(rows: Sequence[HeightRow], geometry: Geometry, path: Path) -> None:
     ax.set_title(f"Negotiator: F = {geometry.f_length:g} cm, L = {geometry.b_length:g} cm "
                  "(green: as the thresholds say)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)

@@ -32,6 +32,7 @@ from ..domains.negotiator import Thresholds, classify
 from ..jobs import make_executor
 from ..learn import learn, sample_perturbation
 from ..robot import RobotParams
+from ..writing import save_figure, write_text
 
 ARMS = ("plan", "none")
 HEIGHTS = ("10", "15", "20")
@@ -304,8 +305,7 @@ def plot(runs: Sequence[Run], budget: int, path: Path) -> None:
     fig.suptitle("Learning on perturbed robots: median and 25-75 % over seeds (success: reward > 100)",
                  fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def write(out: Path, config: Config, runs: Sequence[Run], summaries: Sequence[Summary],
@@ -313,8 +313,8 @@ def write(out: Path, config: Config, runs: Sequence[Run], summaries: Sequence[Su
     """learning.csv (one row per run), learning.json (everything) and learning.png into ``out``;
     ``source_commit``: the commit the runs started on (default: the current one)."""
     out.mkdir(parents=True, exist_ok=True)
-    (out / "learning.csv").write_text(runs_csv(runs))
-    (out / "learning.json").write_text(json.dumps({
+    write_text(out / "learning.csv", runs_csv(runs))
+    write_text(out / "learning.json", json.dumps({
         "format": "cpqplan.learning", "commit": source_commit or commit(), "config": asdict(config), **extra,
         "summary": [{**asdict(s), "success_rate": s.success_rate} for s in summaries],
         "verdicts": verdicts(summaries, config.budget), "runs": [asdict(r) for r in runs]}, indent=1) + "\n")

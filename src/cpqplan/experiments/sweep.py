@@ -19,6 +19,7 @@ from typing import Any
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ..jobs import make_executor
+from ..writing import save_figure
 
 
 @dataclass
@@ -148,5 +149,4 @@ def plot(rows: Sequence[SweepRow], path: str | Path, title: str = "") -> None:
     ax.legend(fontsize=8)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from ..writing import write_text
 from .reward import reward_parts
 from .space import PolicySpace
 
@@ -266,9 +267,7 @@ class Sampler:
         }
 
     def save(self, path: str | Path) -> Path:
-        path = Path(path)
-        path.write_text(json.dumps(self.state_dict()))
-        return path
+        return write_text(path, json.dumps(self.state_dict()))
 
     @classmethod
     def from_state(cls, space: PolicySpace, state: dict[str, Any]) -> Sampler:

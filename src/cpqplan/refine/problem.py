@@ -21,6 +21,7 @@ from typing import Any, Literal
 import cvxpy as cp
 import numpy as np
 
+from ..errors import ArgumentError
 from ..model.compiled import CompiledModel
 from ..model.problem import Problem
 from ..plan import Plan
@@ -67,7 +68,10 @@ class Refinement:
 
     def value(self, state: int, name: str) -> float:
         if self.values is None:
-            raise ValueError("an infeasible refinement has no values")
+            raise ArgumentError("an infeasible refinement has no values")
+        if name not in self.quantities or not 0 <= state < len(self.values):
+            raise ArgumentError(f"no value of {name!r} at state {state}: the quantities are "
+                                f"{', '.join(self.quantities)}, the states 0..{len(self.values) - 1}", field="name")
         return self.values[state][name]
 
     def to_dict(self) -> dict[str, Any]:
@@ -94,14 +98,35 @@ class Refinement:
                 "infeasible": [{"group": v.group.label, "slack": v.slack} for v in self.infeasible]}
 
 
+def _check_arguments(plan: Plan, problem: Problem, limits: Limits, solver: str) -> None:
+    """ArgumentError for what the refinement cannot take, before cvxpy sees it."""
+    names = [q.name for q in problem.model.quantities]
+    if [q.name for q in plan.model.quantities] != names:
+        raise ArgumentError(f"the plan is for model {plan.model.name!r}, whose quantities are not those of "
+                            f"{problem.model.name!r}", field="plan")
+    if not plan.states:
+        raise ArgumentError("the plan has no states", field="plan")
+    for name in ("margin_floor", "t_min"):
+        value = getattr(limits, name)
+        if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+            raise ArgumentError(f"{name} must be a finite number >= 0, not {value!r}", field=name)
+    for name, rate in limits.rates.items():
+        if name not in names:
+            raise ArgumentError(f"rates: {problem.model.name!r} has no quantity {name!r}", field="rates")
+        if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0):
+            raise ArgumentError(f"rates: {name}'s rate must be a positive number, not {rate!r}", field="rates")
+    if solver not in cp.installed_solvers():
+        raise ArgumentError(f"unknown or missing solver {solver!r} (installed: {', '.join(cp.installed_solvers())})",
+                            field="solver")
+
+
 class Refiner:
     """One plan's refinement problem, built once; ``update`` changes its numbers, ``solve`` re-solves."""
 
     def __init__(self, plan: Plan, problem: Problem, *, limits: Limits | None = None,
                  solver: str = cp.CLARABEL) -> None:
         model = problem.model
-        if [q.name for q in plan.model.quantities] != [q.name for q in model.quantities]:
-            raise ValueError("the plan and the problem have different quantities")
+        _check_arguments(plan, problem, limits or Limits(), solver)
         started = time.perf_counter()
         self.states = plan.states
         self.solver = solver
@@ -146,7 +171,7 @@ class Refiner:
             if not self._solve():
                 return self._infeasible(objective, started)
         else:
-            raise ValueError(f"unknown objective {objective!r} (use margin or time)")
+            raise ArgumentError(f"unknown objective {objective!r} (use margin or time)", field="objective")
         first = (np.asarray(L.x.value), np.atleast_1d(L.duration.value) if L.duration is not None else None)
         consistent = False
         if self.consistent is not None:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import cvxpy as cp
 import numpy as np
 
+from ..errors import ArgumentError
 from ..model import constraints as C
 from ..model.compiled import CompiledModel
 from ..model.quantity import Quantity
@@ -151,10 +152,10 @@ class Layout:
         """Fill every parameter from ``model`` (same structure as the layout's) and the limits."""
         if [(q.name, q.n_landmarks) for q in model.quantities] != \
                 [(q.name, q.n_landmarks) for q in self.model.quantities]:
-            raise ValueError("the model's quantities differ from those the refinement was built for")
+            raise ArgumentError("the model's quantities differ from those the refinement was built for")
         if {(q.index, k) for q in model.quantities for k in range(q.n_landmarks) if _known(q, k)} != \
                 set(self.lm_index):
-            raise ValueError("the model's known landmarks differ from those the refinement was built for")
+            raise ArgumentError("the model's known landmarks differ from those the refinement was built for")
         self.model = model
         self.limits = limits or self.limits
         floor = self.limits.margin_floor if floor is None else floor
@@ -171,7 +172,7 @@ class Layout:
             lo[i], hi[i] = (a if math.isfinite(a) else 0.0), (b if math.isfinite(b) else 0.0)
         self.speed_lo.value, self.speed_hi.value = lo, hi
         if set(self.limits.rates) != {model.quantities[q].name for q in self.rated}:
-            raise ValueError("rate limits can change value but not which quantities they limit")
+            raise ArgumentError("rate limits can change value but not which quantities they limit")
         self.rates.value = np.array([float(self.limits.rates[model.quantities[q].name]) for q in self.rated])
         self.t_min.value = float(self.limits.t_min)
         self.floor.value = float(floor)
@@ -182,7 +183,7 @@ class Layout:
             con = (model.rules if kind == "rule" else model.transition_rules)[r].constraints[ci]
             forms = con.envelope_at(self.states[t][con.x[1]][0])
             if len(forms) != i1 - i0:
-                raise ValueError(f"{con.text}: the envelope has a different shape in the new model")
+                raise ArgumentError(f"{con.text}: the envelope has a different shape in the new model")
             rx, ry = model.quantities[con.x[1]].resolution, model.quantities[con.y[1]].resolution
             for i, (fa, fb, fc) in enumerate(forms, start=i0):  # a*wx + b*wy <= c, with w = value / resolution
                 a[i], b[i], c[i] = fa / rx, fb / ry, fc

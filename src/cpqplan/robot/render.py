@@ -22,6 +22,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from ..writing import atomic
 from .world import CAMERA
 
 _LIBRARIES = {"osmesa": "OSMesa", "egl": "EGL"}
@@ -31,11 +32,29 @@ class RenderUnavailable(RuntimeError):
     """No headless GL backend could be created (install libosmesa6, or Mesa's libEGL)."""
 
 
-def _gl_context(width: int, height: int) -> tuple[Any, str]:
+def _backends() -> list[str]:
+    """The headless backends to try: MUJOCO_GL's if it names one, else each we know."""
     requested = os.environ.get("MUJOCO_GL", "").lower()
-    names = [requested] if requested in _LIBRARIES else list(_LIBRARIES)
+    return [requested] if requested in _LIBRARIES else list(_LIBRARIES)
+
+
+def video_problem(kind: str) -> str | None:
+    """Why a recording of ``kind`` (gif, mp4 or png, with or without the dot) cannot be made here, or None:
+    asked before any planning, so a run does not fail at its very end."""
+    kind = kind.lower().lstrip(".")
+    if kind not in ("gif", "mp4", "png"):
+        return f"{kind!r} is not a recording kind: use gif, mp4 or png"
+    if kind == "mp4" and not mp4_available():
+        return "mp4 needs the ffmpeg program, which is not installed: use gif"
+    if not any(ctypes.util.find_library(_LIBRARIES[name]) for name in _backends()):
+        missing = ", ".join(f"lib{_LIBRARIES[name]}" for name in _backends())
+        return f"no headless GL backend to render with ({missing} not found; MUJOCO_GL={os.environ.get('MUJOCO_GL')})"
+    return None
+
+
+def _gl_context(width: int, height: int) -> tuple[Any, str]:
     errors = []
-    for name in names:
+    for name in _backends():
         if ctypes.util.find_library(_LIBRARIES[name]) is None:
             errors.append(f"{name}: lib{_LIBRARIES[name]} not found")
             continue
@@ -116,7 +135,9 @@ def write_gif(path: str | Path, frames: Sequence[np.ndarray], fps: float = 20.0)
 
     path = Path(path)
     images = [Image.fromarray(f) for f in frames]
-    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0, optimize=True)
+    with atomic(path) as tmp:
+        images[0].save(tmp, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0,
+                       optimize=True)
     return path
 
 
@@ -135,7 +156,8 @@ def write_sheet(path: str | Path, frames: Sequence[np.ndarray], fps: float = 20.
         tile = Image.fromarray(frames[i])
         ImageDraw.Draw(tile).text((8, 6), f"t = {i / fps:.1f} s", fill=(255, 255, 255))
         sheet.paste(tile, ((k % columns) * w, (k // columns) * h))
-    sheet.save(path)
+    with atomic(path) as tmp:
+        sheet.save(tmp)
     return path
 
 
@@ -163,7 +185,8 @@ def write_mp4(path: str | Path, frames: Sequence[np.ndarray], fps: float = 20.0)
         raise RuntimeError("ffmpeg not found: write a GIF instead")
     path = Path(path)
     h, w = frames[0].shape[:2]
-    cmd = [ffmpeg, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r", str(fps),
-           "-i", "-", "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", str(path)]
-    subprocess.run(cmd, input=b"".join(np.ascontiguousarray(f).tobytes() for f in frames), check=True)
+    with atomic(path) as tmp:
+        cmd = [ffmpeg, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r",
+               str(fps), "-i", "-", "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", str(tmp)]
+        subprocess.run(cmd, input=b"".join(np.ascontiguousarray(f).tobytes() for f in frames), check=True)
     return path
