@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -82,3 +83,49 @@ def test_envelope_cli_bad_flags_exit_2_and_write_nothing(tmp_path):
         assert result.exit_code == 2, (args, result.output)
     assert "tank" in runner.invoke(app, ["experiment", "envelope", "--robots", "tank"]).output
     assert not out.exists()
+
+
+def test_experiment_library_calls_refuse_what_they_cannot_take_before_any_work():
+    from cpqplan.errors import ArgumentError
+    from cpqplan.experiments import table5
+    from cpqplan.experiments.grid import even_grid
+    from cpqplan.experiments.sweep import parse_horizons, sweep
+    from cpqplan.jobs import make_executor
+
+    calls = [
+        (lambda: E.run([10.0], budget=0), "budget"),
+        (lambda: E.run([10.0], fine=0), "fine"),
+        (lambda: E.run([], budget=1), "heights"),
+        (lambda: E.run([float("nan")]), "heights"),
+        (lambda: even_grid(5, 20, 0), "step"),
+        (lambda: even_grid(5, float("inf"), 5), "stop"),
+        (lambda: even_grid(20, 5, 5), "stop"),
+        (lambda: sweep("bathtub", [2], sets={"tub_height": "30 cm"}), "sets"),
+        (lambda: parse_horizons("2:x"), "horizons"),
+        (lambda: make_executor("serial", workers=None), "workers"),
+        (lambda: make_executor("processes", workers=2, scheduler="tcp://h:1"), "scheduler"),
+        (lambda: table5.run_cell(table5.table_rows()[0], False, "max", "bogus", {}), "engine"),
+    ]
+    for call, field in calls:
+        with pytest.raises(ArgumentError) as err:
+            call()
+        assert err.value.field == field
+    assert even_grid(5, 20, 5) == [5, 10, 15, 20]
+
+
+def test_an_envelope_cell_of_the_wrong_type_is_a_data_file_error(tmp_path):
+    from dataclasses import asdict
+
+    from cpqplan.errors import DataFileError
+    from cpqplan.experiments import agreement
+
+    good = asdict(E.Cell("default", 1, 10.0, "plan", 13, True, None, 1, "", True, True, 1.0, 9.0))
+    for change, field in (({"approach": "1"}, "cells[0].approach"), ({"direct": "no"}, "cells[0].direct"),
+                          ({"height": None}, "cells[0].height"), ({"robot": 3}, "cells[0].robot"),
+                          ({"approach": 3}, "cells[0].approach"), ({"transitions": True}, "cells[0].transitions")):
+        path = tmp_path / "envelope.json"
+        path.write_text(json.dumps({"format": "cpqplan.envelope", "cells": [{**good, **change}]}))
+        with pytest.raises(DataFileError, match=rf"envelope\.json: {re.escape(field)}: "):
+            agreement.load_cells(path)
+    path.write_text(json.dumps({"format": "cpqplan.envelope", "cells": [good]}))
+    assert agreement.load_cells(path)[0].climbed

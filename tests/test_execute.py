@@ -317,8 +317,8 @@ def test_execute_refuses_what_it_cannot_run_before_building_the_world():
         ((still, statics), {}, "plan", "the plan is for model 'negotiator_step'"),
         ((still, load_problem(shipped_model("negotiator_step"), "forward", overrides={"h_step": "30 cm"})), {},
          "plan", "the plan is for parameters"),
-        ((still, step), {"tick": 0}, "tick", "tick must be a positive number"),
-        ((still, step), {"max_time": -5}, "max_time", "max_time must be a positive number"),
+        ((still, step), {"tick": 0}, "tick", "tick must be a finite number > 0"),
+        ((still, step), {"max_time": -5}, "max_time", "max_time must be a finite number > 0"),
         ((still, step), {"values": [{}, {}]}, "values", "values has 2 states, the plan 1"),
         ((still, step), {"values": [{"pos_x": 0.0}]}, "values", "values of state 0 lack"),
     ]

@@ -6,12 +6,14 @@ and run real closed-loop rollouts (~0.6 s each).
 
 from __future__ import annotations
 
+import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pytest
 
+from cpqplan.errors import ArgumentError, DataFileError
 from cpqplan.execute import Policy
 from cpqplan.learn import (
     Evaluation,
@@ -111,12 +113,40 @@ def test_save_and_resume_gives_the_same_continuation(tmp_path, cut):
     assert resumed.rngs[0].bit_generator.state == straight.rngs[0].bit_generator.state
 
 
-def test_resume_refuses_another_space(tmp_path):
+def test_resume_refuses_another_space_and_damaged_files(tmp_path):
     path = Sampler(toy_space(), seed=0).run(ToyEvaluator(), 2).save(tmp_path / "s.json")
     space = toy_space()
-    other = PolicySpace(space.base, space.parameters[:3], True)
-    with pytest.raises(ValueError, match="another policy space"):
-        Sampler.load(other, path)
+    fewer = PolicySpace(space.base, space.parameters[:3], True)
+    # the same names and box, another starting point: another plan's space (a 15 cm plan resuming a 10 cm run)
+    moved = PolicySpace(space.base, (replace(space.parameters[0], initial=3.0), *space.parameters[1:]), True)
+    for other in (fewer, moved):
+        with pytest.raises(DataFileError, match=r"s\.json: space: the saved sampler belongs to another policy"):
+            Sampler.load(other, path)
+    state = json.loads(path.read_text())
+    damaged = {"truncated": path.read_text()[:50], "list": "[1, 2]",
+               "old": json.dumps({**state, "version": 1}), "no rng": json.dumps({k: v for k, v in state.items()
+                                                                                 if k != "rng_states"})}
+    for name, text in damaged.items():
+        bad = tmp_path / "bad.json"
+        bad.write_text(text)
+        with pytest.raises(DataFileError, match=r"bad\.json"):
+            Sampler.load(space, bad)
+            pytest.fail(f"a {name} file was loaded")
+    with pytest.raises(DataFileError, match="cannot read the saved sampler"):
+        Sampler.load(space, tmp_path / "missing.json")
+
+
+@pytest.mark.parametrize("kwargs,field", [
+    ({"chains": 0}, "chains"), ({"chains": 2.5}, "chains"), ({"seed": -1}, "seed"), ({"seed": 1.5}, "seed"),
+    ({"temperature": 0}, "temperature"), ({"temperature": math.nan}, "temperature"), ({"step": -0.1}, "step"),
+    ({"start": "x"}, "start"),
+])
+def test_sampler_refuses_arguments_it_cannot_take(kwargs, field):
+    with pytest.raises(ArgumentError) as err:
+        Sampler(toy_space(), **kwargs)
+    assert err.value.field == field
+    with pytest.raises(ArgumentError, match="friction perturbation nan"):
+        Perturbation(friction=math.nan)
 
 
 # --------------------------------------------------------------------------- reward and perturbations

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 from typer.testing import CliRunner
 
+from cpqplan.errors import DataFileError
 from cpqplan.experiments import learning as L
 from cpqplan_cli.app import app
 
@@ -55,6 +57,19 @@ def test_with_the_plan_the_first_trial_climbs_and_without_it_none_does(reports, 
     # resuming: everything is in the log, nothing runs again, the same runs come back
     again = L.run(SMALL, reports, log=log, on_run=lambda r: pytest.fail("a finished job ran again"))
     assert [(r.key, r.trials, r.curve) for r in again] == [(r.key, r.trials, r.curve) for r in runs]
+    # runs made with other settings are not reused: another budget makes every run again
+    assert len(L.finished(SMALL, reports, log)) == 4
+    assert L.finished(replace(SMALL, budget=SMALL.budget + 1), reports, log) == {}
+    # an append cut short by an interruption drops only that run; a damaged line before it is an error
+    lines = log.read_text().splitlines()
+    log.write_text("\n".join([*lines[:-1], lines[-1][:40]]) + "\n")
+    assert len(L.finished(SMALL, reports, log)) == 3
+    log.write_text("\n".join([lines[0][:40], *lines[1:]]) + "\n")
+    with pytest.raises(DataFileError, match=r"runs\.jsonl: line 1: not valid JSON"):
+        L.load_runs(log)
+    log.write_text("[1, 2]\n" + "\n".join(lines) + "\n")
+    with pytest.raises(DataFileError, match="line 1: not a learner run"):
+        L.load_runs(log)
 
 
 @pytest.mark.slow

@@ -64,7 +64,7 @@ def learning_cmd(
             out.mkdir(parents=True, exist_ok=True)
             log = out / "runs.jsonl"
             total = len(L.jobs(config, reports))
-            task = progress.add_task("learning", total=total, completed=len(L.load_runs(log)))
+            task = progress.add_task("learning", total=total, completed=len(L.finished(config, reports, log)))
 
             def advance(r: L.Run) -> None:
                 got = f"success at trial {r.trials}" if r.success else f"no success in {r.count}"

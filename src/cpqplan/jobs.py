@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from typing import Any
 
+from .arguments import whole
 from .errors import ArgumentError, ExecutorError
 
 KINDS = ("serial", "processes", "dask")
@@ -156,7 +157,10 @@ def make_executor(kind: str = "serial", *, workers: int = 1, scheduler: str | No
     """The executor ``kind`` (``KINDS``); ``processes`` with one worker is ``serial``; ``dask`` needs
     ``scheduler``."""
     if kind not in KINDS:
-        raise ArgumentError(f"unknown executor {kind!r}; choose one of {', '.join(KINDS)}")
+        raise ArgumentError(f"unknown executor {kind!r}; choose one of {', '.join(KINDS)}", field="executor")
+    whole("workers", workers)
+    if scheduler and kind != "dask":
+        raise ArgumentError(f"a scheduler address is for the dask executor, not {kind!r}", field="scheduler")
     if kind == "dask":
         if not scheduler:
             raise ArgumentError("the dask executor needs a scheduler address (--scheduler tcp://HOST:PORT)")

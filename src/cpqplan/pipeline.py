@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .arguments import positive, whole
 from .errors import ArgumentError
 from .execute import Policy, Rollout, derive_policy, execute
 from .model.problem import Problem, load_problem
@@ -116,8 +117,10 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     from .robot import simulated
     from .robot.render import video_problem
 
-    _check_run_arguments(workers=workers, max_horizon=max_horizon, learn_budget=learn_budget,
-                         learn_chains=learn_chains, max_time=max_time)
+    for name, value in (("workers", workers), ("max_horizon", max_horizon), ("learn_chains", learn_chains)):
+        whole(name, value)
+    whole("learn_budget", learn_budget, least=0)
+    positive("max_time", max_time)
     if video is not None:
         why = "a video is written into the report folder: give out" if out is None else video_problem(video)
         if why:
@@ -146,17 +149,6 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
         report.stages["report"] = time.perf_counter() - began
         tell("report", 1, 1)
     return report
-
-
-def _check_run_arguments(**values: float) -> None:
-    """The counts and the time limit `run` takes: whole numbers >= 1 (learn_budget >= 0), a positive time."""
-    for name, value in values.items():
-        least = 0 if name == "learn_budget" else 1
-        if name == "max_time":
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ArgumentError(f"max_time must be a positive number of seconds, not {value!r}", field=name)
-        elif isinstance(value, bool) or not isinstance(value, int) or value < least:
-            raise ArgumentError(f"{name} must be a whole number >= {least}, not {value!r}", field=name)
 
 
 def _refine(report: RunReport) -> None:

@@ -42,6 +42,7 @@ from typing import Any, ClassVar
 import mujoco
 import numpy as np
 
+from ..arguments import positive
 from ..errors import ArgumentError
 from ..robot import Drive, RobotParams, build_world, initial_pose, observe, simulated
 from .abstraction import Abstraction
@@ -145,9 +146,8 @@ def _check_arguments(plan: Any, problem: Any, *, values: Sequence[Mapping[str, f
         what = "parameters" if plan.model.name == problem.model.name else f"model {plan.model.name!r}"
         raise ArgumentError(f"the plan is for {what}, not those of the problem's model {problem.model.name!r}",
                             field="plan")
-    for name, value in (("tick", tick), ("max_time", max_time)):
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise ArgumentError(f"{name} must be a positive number of seconds, not {value!r}", field=name)
+    positive("tick", tick)
+    positive("max_time", max_time)
     if values is not None:
         names = {q.name for q in plan.model.quantities}
         if len(values) != len(plan.states):

@@ -165,6 +165,23 @@ def summary(rows: Sequence[Row]) -> dict[str, Any]:
     return out
 
 
+# what each field of an envelope cell holds in its JSON (a bool is not a number here, nor a number a bool)
+CELL_TYPES: dict[str, tuple[str, ...]] = {
+    "robot": ("text",), "approach": ("a whole number",), "height": ("a number",), "plan": ("text",),
+    "transitions": ("a whole number", "null"), "direct": ("true/false", "null"), "learnt": ("true/false", "null"),
+    "trials": ("a whole number", "null"), "reason": ("text",), "statics": ("true/false",),
+    "kinematic": ("true/false",), "plan_seconds": ("a number",), "wall_seconds": ("a number",),
+}
+
+
+def _is(value: Any, kinds: tuple[str, ...]) -> bool:
+    checks = {"text": lambda v: isinstance(v, str), "null": lambda v: v is None,
+              "true/false": lambda v: isinstance(v, bool),
+              "a whole number": lambda v: isinstance(v, int) and not isinstance(v, bool),
+              "a number": lambda v: isinstance(v, int | float) and not isinstance(v, bool)}
+    return any(checks[k](value) for k in kinds)
+
+
 def load_cells(path: Path) -> list[Cell]:
     """An envelope's cells from its envelope.json (the file, or the folder holding it); DataFileError names
     the file and what is wrong with it."""
@@ -180,6 +197,13 @@ def load_cells(path: Path) -> list[Cell]:
         missing = sorted(fields - set(c))
         if missing:
             raise DataFileError(f"lacks {', '.join(missing)}", source=str(path), field=f"cells[{i}]")
+        for name, kinds in CELL_TYPES.items():
+            if not _is(c[name], kinds):
+                raise DataFileError(f"{c[name]!r} is not {' or '.join(kinds)}", source=str(path),
+                                    field=f"cells[{i}].{name}")
+        if c["approach"] not in (1, 2):
+            raise DataFileError(f"{c['approach']!r} is not an approach (1 or 2)", source=str(path),
+                                field=f"cells[{i}].approach")
         cells.append(Cell(**{k: v for k, v in c.items() if k in fields}))
     unknown = sorted({c.robot for c in cells} - {r.name for r in ROBOTS})
     if unknown:

@@ -20,20 +20,24 @@ import functools
 import io
 import itertools
 import json
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from ..arguments import positive, whole
 from ..climb import plan_climb
 from ..domains.negotiator import classify
 from ..domains.statics import StaticsThresholds, com_shifted, statics_overrides
+from ..errors import ArgumentError
 from ..jobs import make_executor
 from ..model.loader import load_model
 from ..robot import RobotParams
 from ..shipped import negotiator_model
 from ..writing import save_figure, write_text
+from .grid import even_grid
 from .learning import commit
 
 APPROACHES = (1, 2)
@@ -144,7 +148,7 @@ def _kinematic_limit(t: StaticsThresholds, approach: int) -> float:
 
 
 def coarse_grid(start: float = 5.0, stop: float = 100.0, step: float = 5.0) -> list[float]:
-    return [round(start + i * step, 6) for i in range(int((stop - start) / step + 1e-9) + 1)]
+    return even_grid(start, stop, step)
 
 
 def boundaries(cells: Sequence[Cell]) -> dict[tuple[str, int], list[tuple[float, float]]]:
@@ -180,7 +184,15 @@ def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approache
         max_horizon: int = 40, max_time: float = 120.0, executor: str = "processes", workers: int = 2,
         scheduler: str | None = None, on_cell: Callable[[Cell], None] | None = None) -> list[Cell]:
     """The envelope over ``heights`` (then, with ``refine_boundaries``, ``fine`` cm steps between each pair of
-    grid heights where the outcome changes); cells sorted by robot, approach and height."""
+    grid heights where the outcome changes); cells sorted by robot, approach and height. What it cannot take
+    (no heights, a height that is not a positive number, a budget below 1, a ``fine`` step that is not
+    positive, a time limit that is not positive) is an ArgumentError before anything runs."""
+    if not heights or not all(isinstance(h, int | float) and math.isfinite(h) and h > 0 for h in heights):
+        raise ArgumentError(f"heights must be positive numbers of cm, not {list(heights)!r}", field="heights")
+    whole("budget", budget)
+    positive("max_time", max_time)
+    if refine_boundaries:
+        positive("fine", fine)
     path = negotiator_model(model)
     context = {"robots": list(robots), "model": path, "max_horizon": max_horizon, "max_time": max_time,
                "budget": budget}

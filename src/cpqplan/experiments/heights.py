@@ -22,6 +22,7 @@ from ..shipped import negotiator_model
 from ..solve import solve
 from ..validate import validate_plan
 from ..writing import save_figure
+from .grid import even_grid
 
 
 @dataclass(frozen=True)
@@ -63,7 +64,7 @@ class HeightRow:
 
 def grid(start: float, stop: float, step: float, geometry: Geometry, *, either_side: float = 1.0) -> list[float]:
     """Heights start..stop every step, plus ``either_side`` below and above each derived threshold."""
-    heights = {round(start + i * step, 6) for i in range(int((stop - start) / step + 1e-9) + 1)}
+    heights = set(even_grid(start, stop, step))
     t = geometry.thresholds
     for at in (t.fall_prevention_above, t.approach1_up_to, t.approach2_up_to):
         heights |= {at - either_side, at + either_side}
@@ -93,8 +94,9 @@ def _job(context: dict[str, Any], height: float) -> HeightRow:
 def sweep(heights: Iterable[float], geometry: Geometry = Geometry(), *, model: str | Path | None = None,
           workers: int = 1, max_horizon: int = 40, on_row: Callable[[HeightRow], None] | None = None,
           executor: str = "serial", jobs: int = 1, scheduler: str | None = None) -> list[HeightRow]:
-    """Plan every height (``workers`` CP-SAT workers each) through a `cpqplan.jobs` executor (``jobs``
-    local processes, or Dask at ``scheduler``); rows in height order."""
+    """Plan every height (``workers`` CP-SAT workers each) through a `cpqplan.jobs` executor: ``serial``
+    (the default, in this process), ``processes`` (``jobs`` local processes) or ``dask`` (at ``scheduler``);
+    rows in height order."""
     heights = list(heights)
     context = {"geometry": geometry, "model": model, "workers": workers, "max_horizon": max_horizon}
     rows: list[HeightRow | None] = [None] * len(heights)

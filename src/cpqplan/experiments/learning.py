@@ -16,6 +16,7 @@ One job per (height, arm, seed) goes through a `cpqplan.jobs` executor; finished
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -29,6 +30,7 @@ from typing import Any
 
 from ..climb import ClimbReport, plan_climb
 from ..domains.negotiator import Thresholds, classify
+from ..errors import DataFileError
 from ..jobs import make_executor
 from ..learn import learn, sample_perturbation
 from ..robot import RobotParams
@@ -67,10 +69,21 @@ class Run:
     reasons: dict[str, int]  # how the counted trials ended
     wall_time: float
     evaluations: int
+    # what the run was made with (`settings`): a resumed experiment reruns a run whose settings differ
+    settings: dict[str, Any] = field(default_factory=dict)
 
     @property
     def key(self) -> tuple[str, str, int]:
         return self.height, self.arm, self.seed
+
+
+def settings(config: Config, report: ClimbReport) -> dict[str, Any]:
+    """What a run's outcome depends on besides its key: the learner's budget, chains and rollout time, and
+    the plan (model, parameter values, states) it learns on."""
+    plan = report.plan
+    digest = hashlib.sha256(json.dumps([plan.model.name, sorted((k, str(v)) for k, v in plan.overrides.items()),
+                                        [list(map(list, s)) for s in plan.states]]).encode()).hexdigest()[:16]
+    return {"budget": config.budget, "chains": config.chains, "max_time": config.max_time, "plan": digest}
 
 
 @dataclass
@@ -82,7 +95,7 @@ class Summary:
     arm: str
     seeds: int
     successes: int
-    median_trials: float | None  # None: more than half the seeds failed within the budget
+    median_trials: float | None  # None: a failure is (part of) the median: half the seeds or more failed
     trials: list[int | None]
     trials_per_second: float
     wall_time: float
@@ -152,7 +165,7 @@ def _job(context: dict[str, Any], key: tuple[str, str, int]) -> Run:
     reasons = Counter(t.reason.split(" (")[0] for t in result.records)
     return Run(height, report.approach, arm, seed, perturbation.as_dict(), result.success, result.trials,
                result.count, round(result.best_reward, 3), curve, dict(reasons), round(result.wall_time, 3),
-               result.evaluations)
+               result.evaluations, settings(config, report))
 
 
 def jobs(config: Config, heights: Iterable[str]) -> list[tuple[str, str, int]]:
@@ -161,17 +174,34 @@ def jobs(config: Config, heights: Iterable[str]) -> list[tuple[str, str, int]]:
 
 
 def load_runs(path: Path) -> list[Run]:
-    """The runs ``runs.jsonl`` holds (a resumed experiment skips them)."""
+    """The runs ``runs.jsonl`` holds (a resumed experiment skips those made with its settings). A last line
+    cut short (an interrupted append) is dropped, so that run is made again; any other line that is not a
+    run is a DataFileError naming the file and line."""
     if not path.exists():
         return []
-    return [Run(**json.loads(line)) for line in path.read_text().splitlines() if line.strip()]
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise DataFileError(f"cannot read the runs log: {exc.strerror}", source=str(path)) from exc
+    runs = []
+    numbered = [(n, line) for n, line in enumerate(lines, 1) if line.strip()]
+    for k, (n, line) in enumerate(numbered):
+        try:
+            runs.append(Run(**json.loads(line)))
+        except json.JSONDecodeError as exc:
+            if k == len(numbered) - 1:
+                break
+            raise DataFileError(f"not valid JSON: {exc.msg}", source=str(path), field=f"line {n}") from exc
+        except TypeError as exc:  # not an object, or missing or unknown fields
+            raise DataFileError(f"not a learner run ({exc})", source=str(path), field=f"line {n}") from exc
+    return runs
 
 
 def run(config: Config, reports: dict[str, ClimbReport], *, executor: str = "serial", workers: int = 1,
         scheduler: str | None = None, log: Path | None = None,
         on_run: Callable[[Run], None] | None = None) -> list[Run]:
     """Every (height, arm, seed) job not already in ``log`` (appended to as jobs finish); all runs, sorted."""
-    done = {r.key: r for r in load_runs(log)} if log is not None else {}
+    done = finished(config, reports, log)
     todo = [k for k in jobs(config, reports) if k not in done]
     context = {"reports": reports, "config": config}
     with make_executor(executor, workers=workers, scheduler=scheduler, context=context) as ex:
@@ -184,6 +214,14 @@ def run(config: Config, reports: dict[str, ClimbReport], *, executor: str = "ser
                 on_run(result)
     order = {k: i for i, k in enumerate(jobs(config, reports))}
     return sorted((r for r in done.values() if r.key in order), key=lambda r: order[r.key])
+
+
+def finished(config: Config, reports: dict[str, ClimbReport], log: Path | None) -> dict[tuple[str, str, int], Run]:
+    """The runs in ``log`` this experiment can keep: made with its settings, on its plans."""
+    if log is None:
+        return {}
+    made = {h: settings(config, r) for h, r in reports.items()}
+    return {r.key: r for r in load_runs(log) if r.settings == made.get(r.height)}
 
 
 def median_trials(trials: Sequence[int | None]) -> float | None:

@@ -18,8 +18,9 @@ from typing import Any
 
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from ..errors import ArgumentError
 from ..jobs import make_executor
-from ..writing import save_figure
+from ..writing import atomic, save_figure
 
 
 @dataclass
@@ -60,7 +61,8 @@ def parse_horizons(text: str) -> list[int]:
         else:
             values = [int(p) for p in text.split(",") if p.strip()]
     except ValueError:
-        raise ValueError(f"{text!r} is not START:STOP[:STEP] or a comma-separated list of horizons") from None
+        raise ArgumentError(f"{text!r} is not START:STOP[:STEP] or a comma-separated list of horizons",
+                            field="horizons") from None
     if not values or min(values) < 0:
         raise ValueError(f"{text!r} gives no non-negative horizons")
     return values
@@ -92,6 +94,10 @@ def sweep(model: str | Path, horizons: Sequence[int], *, sets: Mapping[str, Sequ
     """Solve every (parameter configuration, horizon) pair through a `cpqplan.jobs` executor (``jobs`` local
     processes, default all cores, or Dask at ``scheduler``); rows ordered by configuration, then horizon."""
     sets = sets or {}
+    for name, values in sets.items():
+        if isinstance(values, str) or not isinstance(values, Sequence) or not values:
+            raise ArgumentError(f"the values of {name} must be a non-empty list (e.g. [\"20 cm\", \"30 cm\"]), "
+                                f"not {values!r}", field="sets")
     names = list(sets)
     configs = [dict(zip(names, values, strict=True)) for values in itertools.product(*(sets[n] for n in names))]
     tasks = [(str(model), scenario, c, h, engine, workers, timeout, semantics, quantitative)
@@ -113,8 +119,7 @@ def write_csv(rows: Sequence[SweepRow], path: str | Path) -> None:
     fields: list[str] = []
     for row in flat:
         fields += [k for k in row if k not in fields]
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
+    with atomic(path) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=fields)
         writer.writeheader()
         writer.writerows(flat)

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from ..domains.negotiator import Thresholds, classify
+from ..errors import ArgumentError
 from ..model.loader import load_spec
 from ..model.problem import Problem, build_problem, load_problem, select_scenario
 from ..shipped import negotiator_model
@@ -140,6 +141,8 @@ def problem_for(row: Row, quantitative: bool, goal_values: dict[str, str], model
 def run_cell(row: Row, quantitative: bool, heuristic: Heuristic, engine: Engine, goal_values: dict[str, str], *,
              model: str | Path | None = None, workers: int = 2, max_horizon: int = 40,
              astar_timeout: float = 20.0, astar_memory_mb: float = 2048.0) -> Cell:
+    if engine not in ("cpsat", "astar"):
+        raise ArgumentError(f"{engine!r}: Table 5's engines are cpsat and astar", field="engine")
     problem = problem_for(row, quantitative, goal_values, model)
     began = time.perf_counter()
     if engine == "cpsat":

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..arguments import whole
 from ..robot import RobotParams
 from .perturb import Perturbation, perturb, sample_perturbation
 from .reward import RewardParts, reward, reward_parts
@@ -85,12 +86,15 @@ def learn(plan: Any, problem: Any, *, values: Sequence[Mapping[str, float]] | No
     (default without the plan: uniform in the space) or ``"centre"``; ``workers`` > 1 evaluates each round in
     local processes (``executor="processes"``) or on Dask (``executor="dask"``, ``scheduler``), with the same
     trial count as serial. Without the plan (``with_plan=False``) the space is `segment_space`: as many timed
-    segments as the plan has actions, the track speed up to the motors' limit. ``resume`` loads a saved sampler
-    and continues it; ``save`` writes the sampler's state (JSON) at the end; ``on_trial`` sees every counted
-    trial (progress output).
+    segments as the plan has actions, the track speed up to the motors' limit. ``resume`` loads a sampler saved
+    for this same plan and robot and continues it to ``budget`` trials in all, with the saved run's chains,
+    seed, temperature, step and start (those arguments are then not used); ``save`` writes the sampler's state
+    (JSON) at the end; ``on_trial`` sees every counted trial (progress output). An argument it cannot take is
+    an ArgumentError; a saved sampler that is damaged or of another plan, a DataFileError.
     """
     from .sampler import STEP, TEMPERATURE
 
+    whole("budget", budget)
     robot = robot or RobotParams.from_model(problem.model)
     if with_plan:
         space = policy_space(plan, values=values, refinement=refinement, durations=durations, v_max=robot.v_max * 100)
@@ -100,7 +104,8 @@ def learn(plan: Any, problem: Any, *, values: Sequence[Mapping[str, float]] | No
         sampler = Sampler.load(space, resume)
     else:
         sampler = Sampler(space, chains=chains, seed=seed, start=start or ("policy" if with_plan else "random"),
-                          temperature=temperature or TEMPERATURE, step=step or STEP)
+                          temperature=TEMPERATURE if temperature is None else temperature,
+                          step=STEP if step is None else step)
     with RolloutEvaluator(plan, problem, space, robot, max_time=max_time, workers=workers, executor=executor,
                           scheduler=scheduler) as evaluator:
         sampler.run(evaluator, budget, on_trial)

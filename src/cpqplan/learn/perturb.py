@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..robot import RobotParams
 
 FRICTION = 0.20  # relative
@@ -36,8 +37,8 @@ class Perturbation:
     def __post_init__(self) -> None:
         for name, value, limit in (("friction", self.friction, FRICTION), ("com", self.com, COM),
                                    ("torque", self.torque, TORQUE)):
-            if abs(value) > limit + 1e-12:
-                raise ValueError(f"{name} perturbation {value} outside ±{limit}")
+            if not (isinstance(value, int | float) and abs(value) <= limit + 1e-12):  # NaN fails this too
+                raise ArgumentError(f"{name} perturbation {value!r} outside ±{limit}", field=name)
 
     def apply(self, params: RobotParams) -> RobotParams:
         """``params`` with the perturbation: the battery moves so the COM moves by ``com``."""
@@ -52,7 +53,7 @@ class Perturbation:
 def sample_perturbation(seed: int | np.random.Generator, *, scale: float = 1.0) -> Perturbation:
     """A perturbation drawn uniformly from the ranges (times ``scale`` ≤ 1), reproducible from ``seed``."""
     if not 0 <= scale <= 1:
-        raise ValueError("scale must be within [0, 1]")
+        raise ArgumentError(f"scale must be within [0, 1], not {scale!r}", field="scale")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     f, c, t = rng.uniform(-1, 1, 3) * scale
     return Perturbation(float(f * FRICTION), float(c * COM), float(t * TORQUE))

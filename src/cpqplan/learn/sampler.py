@@ -35,6 +35,9 @@ from typing import Any
 
 import numpy as np
 
+from ..arguments import positive, whole
+from ..errors import ArgumentError, DataFileError
+from ..jsonfile import read_json
 from ..writing import write_text
 from .reward import reward_parts
 from .space import PolicySpace
@@ -139,9 +142,11 @@ class Sampler:
     def __init__(self, space: PolicySpace, *, chains: int = 4, seed: int = 0, temperature: float = TEMPERATURE,
                  step: float = STEP, start: str = "policy", stop_at_success: bool = True) -> None:
         if start not in STARTS:
-            raise ValueError(f"start must be one of {STARTS}")
-        if chains < 1 or temperature <= 0 or step <= 0:
-            raise ValueError("chains >= 1, temperature > 0 and step > 0 are required")
+            raise ArgumentError(f"start must be one of {', '.join(STARTS)}, not {start!r}", field="start")
+        whole("chains", chains)
+        whole("seed", seed, least=0)
+        positive("temperature", temperature)
+        positive("step", step)
         self.space = space
         self.n_chains = chains
         self.seed = seed
@@ -256,7 +261,8 @@ class Sampler:
     # ----- persistence
     def state_dict(self) -> dict[str, Any]:
         return {
-            "version": 1, "names": self.space.names, "with_plan": self.space.with_plan,
+            "version": 2, "names": self.space.names, "with_plan": self.space.with_plan,
+            "space": _fingerprint(self.space),
             "chains": self.n_chains, "seed": self.seed, "temperature": self.temperature, "step": self.step,
             "start": self.start, "stop_at_success": self.stop_at_success, "round": self.round,
             "next_chain": self.next_chain,
@@ -271,8 +277,13 @@ class Sampler:
 
     @classmethod
     def from_state(cls, space: PolicySpace, state: dict[str, Any]) -> Sampler:
-        if state.get("names") != space.names:
-            raise ValueError("the saved sampler belongs to another policy space")
+        """The sampler ``state_dict`` saved; ArgumentError unless it was saved for this very space (the same
+        parameters, ranges and starting point: the same plan and robot, not just the same names)."""
+        if state.get("version") != 2:
+            raise ArgumentError("not a sampler saved by this version (it records no policy space)", field="version")
+        if state.get("names") != space.names or state.get("space") != _fingerprint(space):
+            raise ArgumentError("the saved sampler belongs to another policy space (another plan, robot or "
+                                "refinement)", field="space")
         s = cls(space, chains=state["chains"], seed=state["seed"], temperature=state["temperature"],
                 step=state["step"], start=state["start"], stop_at_success=state["stop_at_success"])
         s.round = state["round"]
@@ -289,4 +300,21 @@ class Sampler:
 
     @classmethod
     def load(cls, space: PolicySpace, path: str | Path) -> Sampler:
-        return cls.from_state(space, json.loads(Path(path).read_text()))
+        """`from_state` of a saved file; a file that cannot be read, is not a sampler or belongs to another
+        space is a DataFileError naming it."""
+        state = read_json(Path(path), DataFileError, "the saved sampler")
+        if not isinstance(state, dict):
+            raise DataFileError("not a saved sampler (a JSON object)", source=str(path))
+        try:
+            return cls.from_state(space, state)
+        except ArgumentError as exc:
+            raise DataFileError(exc.reason, source=str(path), field=exc.field) from exc
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise DataFileError(f"a damaged saved sampler ({type(exc).__name__}: {exc})", source=str(path)) from exc
+
+
+def _fingerprint(space: PolicySpace) -> list[list[Any]]:
+    """What identifies a policy space: per parameter its name, range and starting value (rounded, as JSON
+    keeps them), so a sampler resumes only on the plan and robot it was saved for."""
+    return [[p.name, round(float(p.low), 9), round(float(p.high), 9), round(float(p.initial), 9)]
+            for p in space.parameters]

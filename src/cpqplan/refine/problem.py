@@ -21,6 +21,7 @@ from typing import Any, Literal
 import cvxpy as cp
 import numpy as np
 
+from ..arguments import positive
 from ..errors import ArgumentError
 from ..model.compiled import CompiledModel
 from ..model.problem import Problem
@@ -106,15 +107,13 @@ def _check_arguments(plan: Plan, problem: Problem, limits: Limits, solver: str) 
                             f"{problem.model.name!r}", field="plan")
     if not plan.states:
         raise ArgumentError("the plan has no states", field="plan")
-    for name in ("margin_floor", "t_min"):
-        value = getattr(limits, name)
-        if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-            raise ArgumentError(f"{name} must be a finite number >= 0, not {value!r}", field=name)
+    positive("margin_floor", limits.margin_floor, zero=True)
+    positive("t_min", limits.t_min, zero=True)
     for name, rate in limits.rates.items():
         if name not in names:
             raise ArgumentError(f"rates: {problem.model.name!r} has no quantity {name!r}", field="rates")
         if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0):
-            raise ArgumentError(f"rates: {name}'s rate must be a positive number, not {rate!r}", field="rates")
+            raise ArgumentError(f"{name}'s rate must be a positive number, not {rate!r}", field="rates")
     if solver not in cp.installed_solvers():
         raise ArgumentError(f"unknown or missing solver {solver!r} (installed: {', '.join(cp.installed_solvers())})",
                             field="solver")
