@@ -129,3 +129,14 @@ def test_an_envelope_cell_of_the_wrong_type_is_a_data_file_error(tmp_path):
             agreement.load_cells(path)
     path.write_text(json.dumps({"format": "cpqplan.envelope", "cells": [good]}))
     assert agreement.load_cells(path)[0].climbed
+
+
+def test_no_rows_meet_no_target_and_no_runs_write_nothing(tmp_path):
+    from cpqplan.errors import ArgumentError
+    from cpqplan.experiments import agreement
+    from cpqplan.experiments import learning as L
+
+    assert agreement.summary([])["target_met"] is False
+    with pytest.raises(ArgumentError, match="no runs to write"):
+        L.write(tmp_path / "out", L.Config(("10",), False, 1, 1, 1, 10.0), [], [], {})
+    assert not (tmp_path / "out").exists()

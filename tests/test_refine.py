@@ -136,11 +136,15 @@ def test_impossible_limits_name_the_dynamics() -> None:
     assert all(v.slack > 0 for v in result.infeasible)
 
 
-def test_an_impossible_margin_floor_names_the_landmark_bounds() -> None:
+def test_an_impossible_margin_floor_is_named_as_the_reason() -> None:
+    # no values keep more than half an interval's width from its ends: the floor alone is what fails,
+    # not a relation or a landmark bound
     problem, plan = _plan("bathtub", "fill")
     result = refine(plan, problem, margin_floor=0.6)
     assert result.status == "infeasible"
-    assert "landmark bounds" in {v.group.kind for v in result.infeasible}
+    assert [v.group.kind for v in result.infeasible] == ["margin floor"]
+    assert result.infeasible[0].slack == pytest.approx(0.1, abs=1e-4)
+    assert refine(plan, problem, margin_floor=0.4).status == "optimal"
 
 
 @pytest.fixture(scope="module")

@@ -161,7 +161,8 @@ def summary(rows: Sequence[Row]) -> dict[str, Any]:
                       "plan_seconds_median": statistics.median([getattr(r, which).seconds for r in rows] or [0.0])}
     kin, sta = out["kinematic"]["plan_seconds_median"], out["statics"]["plan_seconds_median"]
     out["statics_over_kinematic_time"] = round(sta / kin, 2) if kin else None
-    out["target_met"] = out["statics"]["disagrees_away"] == 0
+    # a target over no rows away from a boundary is not met: there is nothing it was checked on
+    out["target_met"] = bool(away) and out["statics"]["disagrees_away"] == 0
     return out
 
 

@@ -30,7 +30,7 @@ from typing import Any
 
 from ..climb import ClimbReport, plan_climb
 from ..domains.negotiator import Thresholds, classify
-from ..errors import DataFileError
+from ..errors import ArgumentError, DataFileError
 from ..jobs import make_executor
 from ..learn import learn, sample_perturbation
 from ..robot import RobotParams
@@ -349,7 +349,10 @@ def plot(runs: Sequence[Run], budget: int, path: Path) -> None:
 def write(out: Path, config: Config, runs: Sequence[Run], summaries: Sequence[Summary],
           extra: dict[str, Any], source_commit: str | None = None) -> None:
     """learning.csv (one row per run), learning.json (everything) and learning.png into ``out``;
-    ``source_commit``: the commit the runs started on (default: the current one)."""
+    ``source_commit``: the commit the runs started on (default: the current one). No runs is an
+    ArgumentError, before anything is written."""
+    if not runs:
+        raise ArgumentError("no runs to write", field="runs")
     out.mkdir(parents=True, exist_ok=True)
     write_text(out / "learning.csv", runs_csv(runs))
     write_text(out / "learning.json", json.dumps({

@@ -248,10 +248,23 @@ class Refiner:
     def diagnose(self) -> list[Violation]:
         """The groups an elastic copy of the problem must relax (non-zero slack), largest first.
 
-        Each group gets one slack s_g >= 0 added to its inequalities (and |eq| <= s_g), the margin is held at
-        the floor, and sum(w_g * s_g) is minimised, the plan's own values (landmark bounds, directions)
-        weighted ten times the model's relations and limits, so a contradiction between the two is blamed
-        on the relation."""
+        First, whether the margin floor alone is the reason: if the plan's values fit with a smaller margin,
+        the one violation is the floor, by how much the largest margin falls short of it. Otherwise each group
+        gets one slack s_g >= 0 added to its inequalities (and |eq| <= s_g), the margin is held at the floor,
+        and sum(w_g * s_g) is minimised, the plan's own values (landmark bounds, directions) weighted ten
+        times the model's relations and limits, so a contradiction between the two is blamed on the relation."""
+        L = self.layout
+        floor = L.limits.margin_floor
+        if floor > 0:
+            L.assign(L.model, floor=0.0)
+            L.w_time.value, L.w_margin.value = 0.0, 1.0
+            fits = self._solve()
+            best = float(L.margin.value) if fits else None
+            L.assign(L.model)
+            if best is not None and best < floor:
+                group = Group("margin floor", f"margin floor {floor:g}: the values keep at most {best:.3g} of "
+                                              "an interval's width from its ends")
+                return [Violation(group, floor - best)]
         if self._elastic is None:
             slack = cp.Variable(len(self.blocks), nonneg=True, name="slack")
             weights = np.array([b.weight for b in self.blocks])
