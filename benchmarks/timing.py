@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import statistics
 import time
 from collections.abc import Callable
@@ -10,6 +9,8 @@ from typing import Any
 
 from rich.console import Console
 from rich.table import Table
+
+from cpqplan.writing import write_json
 
 
 def median_time(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
@@ -29,7 +30,6 @@ def report(rows: list[dict[str, Any]], title: str, json_out: str | None = None) 
         table.add_column(col)
     for r in rows:
         table.add_row(*(str(v) for v in r.values()))
-    Console().print(table)
+    Console(width=200).print(table)
     if json_out:
-        with open(json_out, "w") as fh:
-            json.dump(rows, fh, indent=2)
+        write_json(json_out, rows)
