@@ -35,10 +35,10 @@ def run(repeats: int, depth: int, *, models: list[str] | None = None, timeout: f
             def search(heuristic: str, p=problem):
                 return cpqplan.plan(p, heuristic=heuristic, timeout=timeout)
 
-            first = search("max")
-            times = 1 if first.status.value == "TIMEOUT" else repeats
-            t_plan, result = median_time(lambda: search("max"), times)
-            t_blind, _ = median_time(lambda: search("zero"), times)
+            t_plan, result = median_time(lambda: search("max"), 1)
+            if result.status.value != "TIMEOUT" and repeats > 1:
+                t_plan, result = median_time(lambda: search("max"), repeats)
+            t_blind, _ = median_time(lambda: search("zero"), 1 if result.status.value == "TIMEOUT" else repeats)
             rows.append({
                 "model": name, "scenario": scenario, "load_ms": round(1e3 * t_load, 2),
                 "sim_ms": round(1e3 * t_sim, 2), "behaviours": len(simulation.behaviours),
@@ -62,6 +62,9 @@ def main() -> None:
     parser.add_argument("--json", dest="json_out")
     args = parser.parse_args()
     models = [m.strip() for m in args.models.split(",")] if args.models else None
+    unknown = sorted(set(models or ()) - set(cpqplan.shipped_models()))
+    if unknown:
+        parser.error(f"no shipped model {', '.join(unknown)} (choose from {', '.join(cpqplan.shipped_models())})")
     rows = run(args.repeats, args.depth, models=models, timeout=args.timeout, max_behaviours=args.max_behaviours)
     report(rows, f"explicit engine, median of {args.repeats} (simulation depth {args.depth}, searches "
            f"{args.timeout:g} s at most)", args.json_out)

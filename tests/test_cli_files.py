@@ -196,11 +196,14 @@ def test_run_checks_its_library_arguments_before_planning(tmp_path):
 def test_a_report_folder_holds_only_this_runs_files(tmp_path):
     out = tmp_path / "report"
     assert run("run", "bathtub", "-o", str(out)).exit_code == 0
-    (out / "climb.gif").write_bytes(b"GIF89a")  # as if an earlier run had recorded one
-    assert {"plan.json", "plan.png", "refinement.json"} <= {p.name for p in out.iterdir()}
+    earlier = json.loads((out / "summary.json").read_text())
+    assert earlier["format"] == "cpqplan.run" and "plan.json" in earlier["files"]
+    # the user's own files, even under a report file's name, are not the earlier run's: they stay
+    (out / "rollout.csv").write_text("mine\n")
+    (out / "notes.txt").write_text("mine\n")
     result = run("run", "bathtub", "--max-horizon", "1", "-o", str(out))
     assert result.exit_code == 12  # no plan of length <= 1
-    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "summary.md"]
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "rollout.csv", "summary.json", "summary.md"]
     assert "Files: `summary.md`, `summary.json`" in (out / "summary.md").read_text()
 
 
@@ -237,3 +240,16 @@ def test_an_envelope_that_cannot_be_read_back_is_a_data_file_error(tmp_path):
         result = run("experiment", "agreement", "--envelope", str(path), "--out", str(out))
         assert result.exit_code == 5 and "data file error:" in text(result) and reason in text(result), content
     assert not out.exists()
+
+
+def test_a_figure_without_a_suffix_is_a_png(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from cpqplan.writing import save_figure
+
+    fig, _ = plt.subplots()
+    save_figure(fig, tmp_path / "plot", dpi=50)
+    assert (tmp_path / "plot").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -62,8 +62,10 @@ def test_with_the_plan_the_first_trial_climbs_and_without_it_none_does(reports, 
     assert L.finished(replace(SMALL, budget=SMALL.budget + 1), reports, log) == {}
     # an append cut short by an interruption drops only that run; a damaged line before it is an error
     lines = log.read_text().splitlines()
-    log.write_text("\n".join([*lines[:-1], lines[-1][:40]]) + "\n")
+    log.write_text("\n".join([*lines[:-1], lines[-1][:40]]))
     assert len(L.finished(SMALL, reports, log)) == 3
+    L._drop_fragment(log)  # as a resumed run does first: the next run is appended on a line of its own
+    assert log.read_text().endswith("}\n") and len(L.load_runs(log)) == 3
     log.write_text("\n".join([lines[0][:40], *lines[1:]]) + "\n")
     with pytest.raises(DataFileError, match=r"runs\.jsonl: line 1: not valid JSON"):
         L.load_runs(log)

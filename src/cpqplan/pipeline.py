@@ -20,6 +20,7 @@ best policy found is executed again. With ``out`` it writes a report folder:
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -81,6 +82,7 @@ class RunReport:
     def summary(self) -> dict[str, Any]:
         plan = self.plan
         out: dict[str, Any] = {
+            "format": "cpqplan.run", "files": self.files,
             "model": self.model, "scenario": self.scenario, "plan_status": self.status.value,
             "plan_length": plan.length if plan else None, "actions": len(plan.actions()) if plan else None,
             "simulated": self.simulated, "success": self.success,
@@ -173,8 +175,8 @@ def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_
         p = sample_perturbation(perturbation) if isinstance(perturbation, int) else perturbation
         robot, report.perturbation = p.apply(robot), p.as_dict()
     record = report.video = None if video is None or out is None else Path(out) / f"climb.{video}"
-    if record is not None:
-        record.unlink(missing_ok=True)  # an earlier run's: only a recording made now may stand in the report
+    if record is not None and record.name in earlier_report_files(Path(out)):
+        record.unlink()  # an earlier run's: only a recording made now may stand in the report
     tell("execute", 0, 1)
     began = time.perf_counter()
     report.first_rollout = report.rollout = execute(plan, problem, params=robot, max_time=max_time,
@@ -245,10 +247,24 @@ def _rollout_text(r: Rollout) -> str:
     return f"failed: {r.reason} at action {r.last_action}"
 
 
+def earlier_report_files(out: Path) -> set[str]:
+    """The report files an earlier run wrote into ``out``, as its summary.json lists them; files cpqplan
+    did not list there (the user's own, or an older report's) are never touched."""
+    try:
+        earlier = json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        return set()
+    if not isinstance(earlier, dict) or earlier.get("format") != "cpqplan.run" or \
+            not isinstance(earlier.get("files"), list):
+        return set()
+    return {f for f in earlier["files"] if f in REPORT_FILES}
+
+
 def write_report(report: RunReport, out: Path) -> None:
     """The report folder (module docstring). Files are written only for the stages that ran."""
     from .plan_plot import plot_plan
 
+    earlier = earlier_report_files(out)
     out.mkdir(parents=True, exist_ok=True)
     written = [report.video.name] if report.video is not None and report.video.exists() else []
     if report.plan is not None:
@@ -270,8 +286,8 @@ def write_report(report: RunReport, out: Path) -> None:
         write_json(out / "learning.json", report.learning.sampler.state_dict(), indent=None)
         written.append("learning.json")
     report.files = [*sorted(written), "summary.md", "summary.json"]
-    for stale in sorted(set(REPORT_FILES) - set(report.files)):
-        # the folder is this run's report: a file an earlier run left would contradict the summary
+    for stale in sorted(earlier - set(report.files)):
+        # an earlier run's report file this run did not make would contradict the new summary
         (out / stale).unlink(missing_ok=True)
     write_json(out / "summary.json", report.summary())
     write_text(out / "summary.md", markdown(report))

@@ -62,7 +62,8 @@ def save_figure(fig: Any, path: str | Path, dpi: int) -> Path:
 
     try:
         with atomic(path) as tmp:
-            fig.savefig(tmp, dpi=dpi)
+            # the format from the target's suffix (matplotlib's default, PNG, without one)
+            fig.savefig(tmp, dpi=dpi, format=Path(path).suffix.lstrip(".").lower() or "png")
     finally:
         plt.close(fig)
     return Path(path)

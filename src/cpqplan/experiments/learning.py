@@ -79,10 +79,14 @@ class Run:
 
 def settings(config: Config, report: ClimbReport) -> dict[str, Any]:
     """What a run's outcome depends on besides its key: the learner's budget, chains and rollout time, and
-    the plan (model, parameter values, states) it learns on."""
+    the plan it learns on (model, every parameter value, states, the refined values it starts from)."""
     plan = report.plan
-    digest = hashlib.sha256(json.dumps([plan.model.name, sorted((k, str(v)) for k, v in plan.overrides.items()),
-                                        [list(map(list, s)) for s in plan.states]]).encode()).hexdigest()[:16]
+    values = report.refined_values or []
+    digest = hashlib.sha256(json.dumps([
+        plan.model.name, sorted((k, str(v)) for k, v in plan.model.parameters.items()),
+        [list(map(list, s)) for s in plan.states],
+        [sorted((k, round(float(v), 9)) for k, v in row.items()) for row in values],
+    ]).encode()).hexdigest()[:16]
     return {"budget": config.budget, "chains": config.chains, "max_time": config.max_time, "plan": digest}
 
 
@@ -201,6 +205,8 @@ def run(config: Config, reports: dict[str, ClimbReport], *, executor: str = "ser
         scheduler: str | None = None, log: Path | None = None,
         on_run: Callable[[Run], None] | None = None) -> list[Run]:
     """Every (height, arm, seed) job not already in ``log`` (appended to as jobs finish); all runs, sorted."""
+    if log is not None and log.exists():
+        _drop_fragment(log)
     done = finished(config, reports, log)
     todo = [k for k in jobs(config, reports) if k not in done]
     context = {"reports": reports, "config": config}
@@ -214,6 +220,15 @@ def run(config: Config, reports: dict[str, ClimbReport], *, executor: str = "ser
                 on_run(result)
     order = {k: i for i, k in enumerate(jobs(config, reports))}
     return sorted((r for r in done.values() if r.key in order), key=lambda r: order[r.key])
+
+
+def _drop_fragment(log: Path) -> None:
+    """Rewrite ``log`` without a last line an interruption cut short (and with a final newline), so the
+    runs appended next start on a line of their own."""
+    text = log.read_text()
+    runs = load_runs(log)
+    if text and (not text.endswith("\n") or len(runs) < sum(1 for line in text.splitlines() if line.strip())):
+        write_text(log, "".join(json.dumps(asdict(r)) + "\n" for r in runs))
 
 
 def finished(config: Config, reports: dict[str, ClimbReport], log: Path | None) -> dict[tuple[str, str, int], Run]:
