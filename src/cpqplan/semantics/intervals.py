@@ -86,7 +86,7 @@ class Propagator:
 
     def narrow(self, box: list[Bounds], active: Iterable[C.Constraint]) -> Box | None:
         """Bounds consistency to a fixpoint: a form runs again only when a quantity it reads changed
-        (at most MAX_ROUNDS runs of each form on average; narrowing is sound wherever it stops)."""
+        (at most 2 * MAX_ROUNDS runs of each form on average; narrowing is sound wherever it stops)."""
         if any(lo > hi for lo, hi in box):
             return None
         forms = [f for f in (self._form(c) for c in active) if f is not None]
@@ -96,7 +96,9 @@ class Propagator:
                 readers.setdefault(q, []).append(i)
         queue = deque(range(len(forms)))
         queued = [True] * len(forms)
-        budget = MAX_ROUNDS * len(forms)
+        # twice the runs of MAX_ROUNDS full rounds: the work list re-runs a form after its own narrowings
+        # too, so on a box that does not converge it needs more runs to get as far as the rounds did
+        budget = 2 * MAX_ROUNDS * len(forms)
         while queue and budget:
             budget -= 1
             i = queue.popleft()
