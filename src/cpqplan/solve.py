@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Any, Literal, get_args
 
+from .arguments import whole
 from .engines import cpsat
 from .engines.explicit import plan as explicit_plan
 from .engines.explicit.planner import PlanResult
@@ -31,11 +32,9 @@ def check_arguments(problem: Any, horizon: Any, workers: Any, max_horizon: Any =
     if not (horizon in (None, "auto") or (isinstance(horizon, int) and not isinstance(horizon, bool)
                                           and horizon >= 0)):
         raise ArgumentError(f"{horizon!r}: a number of transitions (0 or more), 'auto' or None", field="horizon")
-    if isinstance(max_horizon, bool) or not isinstance(max_horizon, int) or max_horizon < 0:
-        raise ArgumentError(f"{max_horizon!r}: the longest plan to try, a number of transitions (0 or more)",
-                            field="max_horizon")
-    if workers is not None and (not isinstance(workers, int) or workers < 0):
-        raise ArgumentError(f"{workers!r}: a number of CP-SAT workers (0: CP-SAT chooses)", field="workers")
+    whole("max_horizon", max_horizon, least=0)
+    if workers is not None:
+        whole("workers", workers, least=0)  # 0: CP-SAT chooses
 
 
 def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal["auto"] | None = None,
