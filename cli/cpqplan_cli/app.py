@@ -22,9 +22,10 @@ from rich.table import Table
 
 from cpqplan.errors import CpqplanError, ModelError, OutputError, PlanFileError
 from cpqplan.status import Status
+from cpqplan.writing import write_json, write_text
 
 from . import render
-from .output import output_file, write_json, write_text
+from .output import output_file
 
 INVALID_PLAN_EXIT = 6
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,

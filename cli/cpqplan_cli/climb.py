@@ -10,7 +10,9 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .output import output_file, output_folder, write_json
+from cpqplan.writing import write_json
+
+from .output import output_file, output_folder
 
 console = Console()
 EXECUTION_FAILED = 7  # the plan was executed and the robot did not reach the goal (README, exit codes)

@@ -10,8 +10,10 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from cpqplan.writing import write_json, write_text
+
 from .app import ExecutorOpt, SchedulerOpt
-from .output import output_folder, write_json, write_text
+from .output import output_folder
 
 experiment_app = typer.Typer(no_args_is_help=True, help="Reproduce the seed paper's experiments.")
 console = Console()

@@ -1,4 +1,4 @@
-"""Output paths: checked while the command line is parsed, before any work, and written atomically.
+"""Output paths: checked while the command line is parsed, before any work.
 
 A path that cannot be written is a bad command-line value (exit 2) when it can be told in advance: a
 folder where a file is wanted, a file where a folder is wanted, a parent that is a file or not
@@ -12,10 +12,6 @@ import os
 from pathlib import Path
 
 import typer
-
-from cpqplan.writing import write_json, write_text
-
-__all__ = ["output_file", "output_folder", "write_json", "write_text"]
 
 
 def _blocked(folder: Path) -> str | None:

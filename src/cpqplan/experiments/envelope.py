@@ -20,7 +20,6 @@ import functools
 import io
 import itertools
 import json
-import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
@@ -187,8 +186,10 @@ def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approache
     grid heights where the outcome changes); cells sorted by robot, approach and height. What it cannot take
     (no heights, a height that is not a positive number, a budget below 1, a ``fine`` step that is not
     positive, a time limit that is not positive) is an ArgumentError before anything runs."""
-    if not heights or not all(isinstance(h, int | float) and math.isfinite(h) and h > 0 for h in heights):
-        raise ArgumentError(f"heights must be positive numbers of cm, not {list(heights)!r}", field="heights")
+    if not heights:
+        raise ArgumentError("no heights given", field="heights")
+    for h in heights:
+        positive("heights", h)
     whole("budget", budget)
     positive("max_time", max_time)
     if refine_boundaries:
