@@ -1,9 +1,11 @@
 """CP-SAT's own presolve and search settings against the engine's, on the same problems in one process.
 
 The engine turns off in-search inprocessing (clause vivification and probing), runs one presolve
-round and skips symmetry detection (``SolverOptions``; docs/cpsat.md, "Solver settings"). This
-script times ``plan_auto`` both ways — the Negotiator's Table 2 rows (shortest plan, then fewest
-actions, as ``cpqplan experiment table2``) and tanks_N — and prints the medians and their ratio.
+round and skips symmetry detection, and with two workers runs two complete searches (``SolverOptions``;
+docs/cpsat.md, "Solver settings"). This script times ``plan_auto`` each way, the variants in turn — the
+Negotiator's Table 2 rows (shortest plan, then fewest actions, as ``cpqplan experiment table2``) and
+tanks_N — and prints the medians and their ratios. With ``--workers 2`` it also times the engine's
+settings with CP-SAT's own two-worker portfolio (``pair_speed_up``: that time over the engine's).
 
     python benchmarks/bench_settings.py [--repeats 3] [--workers 1] [--quick] [--json out.json]
 """
@@ -13,7 +15,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-from timing import median_time, report  # benchmarks/timing.py (the script folder is on sys.path)
+from timing import alternating_medians, report  # benchmarks/timing.py (the script folder is on sys.path)
 
 import cpqplan
 from cpqplan.engines import cpsat
@@ -22,7 +24,7 @@ from cpqplan.generators import tanks
 from cpqplan.shipped import shipped_model
 
 # CP-SAT's defaults for the four settings the engine changes (probing included, for the record).
-CPSAT_DEFAULTS = {"inprocessing": True, "presolve_iterations": 3, "symmetry": 2, "probing": 2}
+CPSAT_DEFAULTS = {"inprocessing": True, "presolve_iterations": 3, "symmetry": 2, "probing": 2, "pair": None}
 
 
 def problems(quick: bool) -> list[tuple[str, cpqplan.Problem, cpsat.Objective, int]]:
@@ -48,20 +50,22 @@ def main() -> None:
     args = parser.parse_args()
     ours = cpsat.SolverOptions(workers=args.workers)
     theirs = replace(ours, **CPSAT_DEFAULTS)
+    variants = {"cpsat_defaults": theirs, "engine": ours}
+    if args.workers == 2:
+        variants["cpsat_pair"] = replace(ours, pair=None)
     rows = []
     for label, problem, objective, bound in problems(args.quick):
-        timed = {}
-        for name, opts in (("cpsat_defaults", theirs), ("engine", ours)):
-            seconds, result = median_time(lambda p=problem, o=opts, b=bound, j=objective: cpsat.plan_auto(
-                p, max_horizon=b, objective=j, options=o), args.repeats)
-            timed[name] = (seconds, result)
-        (t_default, r_default), (t_engine, r_engine) = timed["cpsat_defaults"], timed["engine"]
-        rows.append({"problem": label, "status": r_engine.status.value,
-                     "length": r_engine.plan.length if r_engine.plan else None,
-                     "same_length": (r_default.plan.length if r_default.plan else None)
-                     == (r_engine.plan.length if r_engine.plan else None),
-                     "cpsat_defaults_s": round(t_default, 3), "engine_s": round(t_engine, 3),
-                     "speed_up": round(t_default / t_engine, 2)})
+        timed = alternating_medians({name: lambda p=problem, o=opts, b=bound, j=objective: cpsat.plan_auto(
+            p, max_horizon=b, objective=j, options=o) for name, opts in variants.items()}, args.repeats)
+        t_engine, r_engine = timed["engine"]
+        lengths = {r.plan.length if r.plan else None for _, r in timed.values()}
+        row = {"problem": label, "status": r_engine.status.value,
+               "length": r_engine.plan.length if r_engine.plan else None, "same_length": len(lengths) == 1}
+        row.update({f"{name}_s": round(seconds, 3) for name, (seconds, _) in timed.items()})
+        row["speed_up"] = round(timed["cpsat_defaults"][0] / t_engine, 2)
+        if "cpsat_pair" in timed:
+            row["pair_speed_up"] = round(timed["cpsat_pair"][0] / t_engine, 2)
+        rows.append(row)
     report(rows, f"CP-SAT settings: its defaults vs the engine's ({args.workers} workers, "
            f"median of {args.repeats})", args.json_out)
 

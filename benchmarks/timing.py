@@ -23,6 +23,19 @@ def median_time(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
     return statistics.median(times), value
 
 
+def alternating_medians(fns: dict[str, Callable[[], Any]], repeats: int) -> dict[str, tuple[float, Any]]:
+    """Like ``median_time`` for several variants, run in turn (A, B, A, B, ...) so that the machine's
+    drift over the run weighs on each alike: per variant its median seconds and last result."""
+    times: dict[str, list[float]] = {name: [] for name in fns}
+    values: dict[str, Any] = {}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            start = time.perf_counter()
+            values[name] = fn()
+            times[name].append(time.perf_counter() - start)
+    return {name: (statistics.median(times[name]), values[name]) for name in fns}
+
+
 def report(rows: list[dict[str, Any]], title: str, json_out: str | None = None) -> None:
     """Print the rows (dicts with the same keys) as a table and, if asked, write them as JSON."""
     table = Table(title=title, header_style="bold")

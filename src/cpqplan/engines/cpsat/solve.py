@@ -46,6 +46,10 @@ class SolverOptions:
     # leave these models as small, in a fraction of the presolve's time.
     presolve_iterations: int = 1
     symmetry: int = 0
+    # The complete searches of a two-worker solve. CP-SAT's own two-worker portfolio runs one and
+    # shares the other worker among local search and LNS, which help little where most of a solve is
+    # proving that no shorter plan exists: docs/cpsat.md, "Solver settings". None: CP-SAT's portfolio.
+    pair: tuple[str, str] | None = ("objective_lb_search", "no_lp")
 
 
 def _solver(opts: SolverOptions, remaining: float | None) -> cp_model.CpSolver:
@@ -58,6 +62,9 @@ def _solver(opts: SolverOptions, remaining: float | None) -> cp_model.CpSolver:
     solver.parameters.symmetry_level = opts.symmetry
     if opts.workers == 1:
         solver.parameters.search_branching = cp_model.AUTOMATIC_SEARCH
+    if opts.workers == 2 and opts.pair is not None:
+        solver.parameters.subsolvers.extend(opts.pair)
+        solver.parameters.num_full_subsolvers = 2
     if remaining is not None:
         solver.parameters.max_time_in_seconds = max(remaining, 0.001)
     solver.parameters.log_search_progress = opts.verbose
