@@ -62,6 +62,21 @@ def test_both_transition_encodings_agree():
     assert lengths == {"table": 4, "clauses": 4}
 
 
+def test_two_workers_run_the_pair_and_find_the_same_optimum():
+    """Two workers run two complete searches (SolverOptions.pair), with the same optimum as one worker
+    and as CP-SAT's own two-worker portfolio."""
+    assert list(cpsat.solve._solver(cpsat.SolverOptions(workers=2), None).parameters.subsolvers) == [
+        "objective_lb_search", "no_lp"]
+    assert not cpsat.solve._solver(cpsat.SolverOptions(workers=2, pair=None), None).parameters.subsolvers
+    assert not cpsat.solve._solver(ONE, None).parameters.subsolvers
+    problem = cpqplan.load_problem(cpqplan.shipped_model("two_tanks"), "fill_numeric")
+    results = [cpsat.plan_auto(problem, options=opts, objective=cpsat.Objective(actions=True))
+               for opts in (ONE, cpsat.SolverOptions(workers=2), cpsat.SolverOptions(workers=2, pair=None))]
+    assert {r.status for r in results} == {Status.SOLVED_OPTIMALLY}
+    assert len({(r.plan.length, r.stats["objective"].get("control_changes")) for r in results}) == 1
+    assert all(cpqplan.validate_plan(problem, r.plan).valid for r in results)
+
+
 def test_witnesses_respect_landmark_values():
     problem = cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill_to_top")
     plan = cpsat.plan_auto(problem, options=ONE).plan
