@@ -23,7 +23,7 @@ from cpqplan.experiments.table2 import CONFIGURATIONS
 from cpqplan.generators import tanks
 from cpqplan.shipped import shipped_model
 
-# CP-SAT's defaults for the four settings the engine changes (probing included, for the record).
+# CP-SAT's defaults for the five settings the engine changes (probing included, for the record).
 CPSAT_DEFAULTS = {"inprocessing": True, "presolve_iterations": 3, "symmetry": 2, "probing": 2, "pair": None}
 
 

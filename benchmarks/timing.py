@@ -15,17 +15,12 @@ from cpqplan.writing import write_json
 
 def median_time(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
     """Median seconds over ``repeats`` calls, and the last call's result."""
-    times, value = [], None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), value
+    return alternating_medians({"only": fn}, repeats)["only"]
 
 
 def alternating_medians(fns: dict[str, Callable[[], Any]], repeats: int) -> dict[str, tuple[float, Any]]:
-    """Like ``median_time`` for several variants, run in turn (A, B, A, B, ...) so that the machine's
-    drift over the run weighs on each alike: per variant its median seconds and last result."""
+    """Several variants, run in turn (A, B, A, B, ...) so that the machine's drift over the run weighs
+    on each alike: per variant its median seconds over ``repeats`` calls and its last call's result."""
     times: dict[str, list[float]] = {name: [] for name in fns}
     values: dict[str, Any] = {}
     for _ in range(repeats):
