@@ -53,6 +53,4 @@ def plot_plan(plan: Plan, path: str | Path, *, quantities: Sequence[str] | None 
     fig.suptitle(title or f"{model.name}: {plan.length} transitions, {len(plan.actions())} actions "
                  "(▲ inc ▼ dec ● std; dotted: a new action)", fontsize=9)
     fig.tight_layout()
-    path = Path(path)
-    save_figure(fig, path, dpi=110)
-    return path
+    return save_figure(fig, path, dpi=110)

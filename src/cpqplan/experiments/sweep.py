@@ -64,7 +64,7 @@ def parse_horizons(text: str) -> list[int]:
         raise ArgumentError(f"{text!r} is not START:STOP[:STEP] or a comma-separated list of horizons",
                             field="horizons") from None
     if not values or min(values) < 0:
-        raise ValueError(f"{text!r} gives no non-negative horizons")
+        raise ArgumentError(f"{text!r} gives no non-negative horizons", field="horizons")
     return values
 
 
@@ -153,5 +153,4 @@ def plot(rows: Sequence[SweepRow], path: str | Path, title: str = "") -> None:
     ax.set_title(title or "sweep")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
     save_figure(fig, path, dpi=120)

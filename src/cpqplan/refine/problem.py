@@ -112,8 +112,7 @@ def _check_arguments(plan: Plan, problem: Problem, limits: Limits, solver: str) 
     for name, rate in limits.rates.items():
         if name not in names:
             raise ArgumentError(f"rates: {problem.model.name!r} has no quantity {name!r}", field="rates")
-        if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0):
-            raise ArgumentError(f"{name}'s rate must be a positive number, not {rate!r}", field="rates")
+        positive(f"{name}'s rate", rate, field="rates")
     if solver not in cp.installed_solvers():
         raise ArgumentError(f"unknown or missing solver {solver!r} (installed: {', '.join(cp.installed_solvers())})",
                             field="solver")
