@@ -140,3 +140,12 @@ def test_no_rows_meet_no_target_and_no_runs_write_nothing(tmp_path):
     with pytest.raises(ArgumentError, match="no runs to write"):
         L.write(tmp_path / "out", L.Config(("10",), False, 1, 1, 1, 10.0), [], [], {})
     assert not (tmp_path / "out").exists()
+
+
+def test_limits_are_the_thresholds_of_each_robot():
+    # what `experiment envelope` prints per robot and approach: the derived limits, not a grid height
+    # (docs/models/negotiator-statics.md, "The robots of the envelope")
+    robots = {r.name: r for r in E.ROBOTS}
+    got = {name: [tuple(round(x, 1) for x in E.limits(robots[name], a)) for a in (1, 2)] for name in robots}
+    assert got == {"default": [(29.1, 30.0), (52.3, 60.0)], "flipper 45 cm": [(30.0, 30.0), (68.3, 75.0)],
+                   "COM +5 cm": [(30.0, 30.0), (47.9, 60.0)], "COM -5 cm": [(24.5, 30.0), (56.8, 60.0)]}

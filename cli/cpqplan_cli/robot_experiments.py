@@ -162,10 +162,8 @@ def envelope_cmd(
             if not group:
                 continue
             climbed = ", ".join(f"{c.height:g}" for c in group if c.climbed) or "-"
-            statics = max((c.height for c in group if c.statics), default=None)
-            kinematic = max((c.height for c in group if c.kinematic), default=None)
-            view.add_row(robot, str(approach), climbed, "-" if statics is None else f"<= {statics:g}",
-                         "-" if kinematic is None else f"<= {kinematic:g}",
+            statics, kinematic = E.limits(known[robot], approach, model)
+            view.add_row(robot, str(approach), climbed, f"{statics:.1f}", f"{kinematic:g}",
                          "; ".join(f"{a:g}-{b:g}" for a, b in bounds.get((robot, approach), [])) or "-")
     console.print(view)
     console.print(f"wrote {out / 'envelope.csv'}, {out / 'envelope.json'}, {out / 'envelope.png'}")
