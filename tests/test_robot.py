@@ -190,3 +190,18 @@ def test_render_writes_a_gif_and_an_mp4(tmp_path) -> None:
     assert mp4_available()  # the imageio-ffmpeg dependency ships an ffmpeg binary
     video = write_mp4(tmp_path / "robot.mp4", frames, fps=8)
     assert video.stat().st_size > 5_000 and video.read_bytes()[4:8] == b"ftyp"
+
+
+@pytest.mark.parametrize("theta_f", [0.0, -90.0, -150.0])
+def test_pitch_inertia_matches_mujoco(theta_f: float) -> None:
+    params, _ = _params()
+    world = build_world(params, Pose(x=0.0, theta_f=theta_f))
+    model, data = world.model, world.data()
+    root = model.body("base").id
+    inertia = 0.0
+    for b in (b for b in range(model.nbody) if model.body_rootid[b] == root):
+        rot = data.ximat[b].reshape(3, 3)
+        arm = data.xipos[b] - data.subtree_com[root]
+        own = (rot @ np.diag(model.body_inertia[b]) @ rot.T)[1, 1]
+        inertia += own + model.body_mass[b] * (arm[0] ** 2 + arm[2] ** 2)
+    assert params.pitch_inertia(theta_f) == pytest.approx(inertia, rel=0.01)  # measured within 0.2 %

@@ -150,3 +150,17 @@ class RobotParams:
         sx += mf * (-cx + self.f_length / 2 * math.cos(a))
         sz += mf * self.f_length / 2 * math.sin(a)
         return sx / m, sz / m
+
+    def pitch_inertia(self, theta_f_deg: float = 0.0) -> float:
+        """The whole robot's moment of inertia about its COM for pitching (kg m^2): the base's boxes and
+        the flippers as uniform rods, in the same frame as `com_offset`."""
+        ahead, up = self.com_offset(theta_f_deg)
+        com = (ahead - self.b_length / 2, up)  # from the front axle
+        total = 0.0
+        for p in self.base_parts:
+            total += p.mass * ((2 * p.half[0]) ** 2 + (2 * p.half[2]) ** 2) / 12
+            total += p.mass * ((p.pos[0] - com[0]) ** 2 + (p.pos[2] - com[1]) ** 2)
+        a, mf, half = math.radians(theta_f_deg), 2 * self.flipper_mass, self.f_length / 2
+        total += mf * self.f_length ** 2 / 12
+        total += mf * ((half * math.cos(a) - com[0]) ** 2 + (half * math.sin(a) - com[1]) ** 2)
+        return total
