@@ -100,13 +100,13 @@ def face_stance(robot: RobotParams, theta_f: float, pitch: float, x_face: float 
     axle_y = r - min(flipper[1], 0.0)
     end = np.array([x_face - r, axle_y + length * u[1]])
     axle = end - length * u
-    tip = axle + flipper if on_tips else axle.copy()
-    tip[1] -= r
-    if end[1] < r or tip[0] > x_face - r:
+    support = axle + flipper if on_tips else axle.copy()  # the front's contact with the ground
+    support[1] -= r
+    if end[1] < r or support[0] > x_face - r:
         return None
     ahead, up = robot.com_offset(theta_f)
     com = axle + (length / 2 - ahead) * u + up * n
-    contacts = [Contact(tip, np.array([0.0, 1.0]), np.array([1.0, 0.0])),
+    contacts = [Contact(support, np.array([0.0, 1.0]), np.array([1.0, 0.0])),
                 Contact(np.array([x_face, end[1]]), np.array([-1.0, 0.0]), np.array([0.0, 1.0]))]
     inertia = robot.pitch_inertia(theta_f)
     found: dict[tuple[int, ...], tuple[float, np.ndarray]] = {}
@@ -129,7 +129,7 @@ def face_stance(robot: RobotParams, theta_f: float, pitch: float, x_face: float 
     else:
         mask, verdict = next(iter(found)), Verdict.STALLS
     normals = found[mask][1]
-    torque = abs(_cross(tip - axle, normals[0] * np.array([mu, 1.0]))) if on_tips else 0.0
+    torque = abs(_cross(support - axle, normals[0] * np.array([mu, 1.0]))) if on_tips else 0.0
     return FaceStance(theta_f, pitch, float(end[1]), verdict, on_tips, float(normals[0]), float(normals[1]), torque)
 
 
