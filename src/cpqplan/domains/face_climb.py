@@ -1,14 +1,14 @@
-"""Can the tracks drive the base end up the step's face while the robot stands on its flipper tips?
+"""Can the tracks drive the base end up the step's face while the front stands on the ground?
 (docs/models/negotiator-statics.md, "The face climb: where the rigid robot jams").
 
 Side view, facing away from the step, at the start of Approach 2: the front stands on the flipper tips (or on
 its own roller where the tips are higher), the base end's roller presses against the face, and the flipper
-servo holds the relative angle theta_f. The
-belts run faster than the robot moves, so a contact that touches slides with full traction, mu N, in the
-drive's direction: on the ground towards the face, at the face upwards. Each contact either slides (normal
-force >= 0, no acceleration into the surface) or separates (no force, accelerating away from it). Newton
-and Euler for the rigid robot give the accelerations and normal forces of each combination; a
-combination is consistent when no normal force pulls and no separating contact moves into its surface.
+servo holds the relative angle theta_f. The belts run faster than the robot moves, so a contact that touches
+slides with full traction, mu N, in the drive's direction: on the ground towards the face, at the face
+upwards. Each contact either slides (normal force >= 0, no acceleration into the surface) or separates (no
+force, accelerating away from it). Newton and Euler for the rigid robot give the accelerations and normal
+forces of each combination; a combination is consistent when no normal force pulls and no separating
+contact moves into its surface.
 
 With mu = 0.9 a band of flipper angles around vertical has no consistent combination once the end is a
 few centimetres up: the rigid-body Coulomb problem has no solution there (Painleve's paradox), and the
@@ -25,9 +25,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from ..robot import RobotParams
-
-G = 9.81
+from ..robot import GRAVITY, RobotParams
 
 
 class Verdict(StrEnum):
@@ -74,7 +72,7 @@ def _solve(robot: RobotParams, com: np.ndarray, inertia: float, contacts: list[C
     lhs, rhs = np.zeros((3 + k, 3 + k)), np.zeros(3 + k)
     lhs[0, 0] = lhs[1, 1] = m
     lhs[2, 2] = inertia
-    rhs[1] = -m * G
+    rhs[1] = -m * GRAVITY
     for i, c in enumerate(contacts):
         force, arm = c.normal + mu * c.drive, c.point - com
         lhs[0, 3 + i], lhs[1, 3 + i], lhs[2, 3 + i] = -force[0], -force[1], -_cross(arm, force)

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..arguments import positive
 from ..errors import ArgumentError
-from ..robot import Drive, RobotParams, build_world, initial_pose, observe, simulated
+from ..robot import GRAVITY, Drive, RobotParams, build_world, initial_pose, observe, simulated
 from .abstraction import Abstraction
 from .matching import goal_holds, unmet
 from .policy import ActionPolicy, Policy, derive_policy
@@ -68,7 +68,6 @@ LANDING_WINDOW = 0.1  # s before a contact begins in which P's downward speed co
 CONTACT_CLEAR = 0.2  # s a contact must have been absent to count as beginning again
 FALL_QUANTITIES = ("pos_y", "pos_by")
 ROUNDED = ("pos_y", "pos_fy", "pos_by")  # heights measured r below a roller's centre (abstraction.py)
-_G = 9.81
 
 
 class _TargetWatch:
@@ -161,7 +160,7 @@ def _check_arguments(plan: Any, problem: Any, *, values: Sequence[Mapping[str, f
 def _impact_limit(problem: Any) -> float:
     drop = problem.model.parameters.get("drop")
     metres = float(drop.to("m").magnitude) if drop is not None else 0.05
-    return math.sqrt(2 * _G * metres)
+    return math.sqrt(2 * GRAVITY * metres)
 
 
 def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_time: float = 120.0,

@@ -124,7 +124,7 @@ def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
     cells = []
     for robot in robots:
         params = robot.params(problem.model)
-        statics = thresholds(robot, problem.model)
+        statics = thresholds(params, problem.model)
         direct = learnt = trials = None
         reason = "no plan" if plan is None else ""
         t0 = time.perf_counter()
@@ -145,17 +145,17 @@ def _kinematic_limit(t: StaticsThresholds, approach: int) -> float:
     return t.kinematic.approach1_up_to if approach == 1 else t.kinematic.approach2_up_to
 
 
-def thresholds(robot: Robot, model: Any) -> StaticsThresholds:
-    """``robot``'s statics and kinematic thresholds (cm) on a compiled Negotiator ``model``."""
-    return StaticsThresholds.of(robot.params(model), float(model.parameters["drop"].to("cm").magnitude))
+def thresholds(params: RobotParams, model: Any) -> StaticsThresholds:
+    """The statics and kinematic thresholds (cm) of the robot ``params`` on a compiled Negotiator ``model``."""
+    return StaticsThresholds.of(params, float(model.parameters["drop"].to("cm").magnitude))
 
 
 def limits(robot: Robot, approach: int, model: str | Path | None = None) -> tuple[float, float]:
     """The highest step ``approach`` can climb for ``robot`` (cm): by statics (and kinematics), and by
     kinematics alone."""
-    t = thresholds(robot, load_model(negotiator_model(model), robot.overrides()))
+    compiled = load_model(negotiator_model(model), robot.overrides())
+    t = thresholds(robot.params(compiled), compiled)
     return (t.approach1_up_to if approach == 1 else t.approach2_up_to), _kinematic_limit(t, approach)
-
 
 
 def coarse_grid(start: float = 5.0, stop: float = 100.0, step: float = 5.0) -> list[float]:

@@ -7,11 +7,12 @@ commands), ``observe`` (the model's quantities from the simulated state), ``scen
 
 from .drive import Command, Drive, set_tracks
 from .observe import Observer, observe
-from .params import RobotParams, simulated
+from .params import GRAVITY, RobotParams, simulated
 from .scenario import initial_pose
 from .world import Pose, World, build, build_world, make_spec, reset
 
 __all__ = [
+    "GRAVITY",
     "Command",
     "Drive",
     "Observer",

@@ -16,6 +16,8 @@ MODEL_DIMENSIONS = ("x0", "x_step", "x_goal", "h_step", "f_length", "b_length", 
 DRIVEN = ("pos_x", "pos_y", "v", "hd", "theta_f", "theta_b")  # what the executor observes and commands
 
 
+GRAVITY = 9.81  # m/s^2: MuJoCo's default, which the world keeps
+
 def simulated(model: Any) -> bool:
     """Can the simulator build a robot for ``model`` (a compiled model) and execute its plans? It needs the
     model's dimensions (``MODEL_DIMENSIONS``) and the quantities the executor observes and drives (``DRIVEN``)."""
