@@ -2,9 +2,11 @@
 
 For each step height (forward start; "qual" is the qualitative-only row): both models' answers and the
 median wall time of ``--repeats`` CP-SAT runs (one worker, shortest plan then fewest actions, as
-``cpqplan experiment agreement``), and their ratio. The target is under 2x slower.
+``cpqplan experiment agreement``), and their ratio. The target is under 2x slower. ``--statics-model
+negotiator_face`` times the face-climb sibling instead.
 
-    python benchmarks/bench_statics.py [--heights qual,10,20,30,40,50,100] [--repeats 3] [--json out.json]
+    python benchmarks/bench_statics.py [--heights qual,10,20,30,40,50,100] [--repeats 3]
+        [--statics-model negotiator_statics|negotiator_face] [--json out.json]
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from timing import median_time, report  # benchmarks/timing.py (the script folde
 import cpqplan
 from cpqplan.domains.negotiator import classify
 from cpqplan.engines.explicit.planner import PlanResult
+from cpqplan.experiments.agreement import STATICS_MODELS
 
 
 def run(model: str, height: str) -> PlanResult:
@@ -30,18 +33,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--heights", default="qual,10,20,30,40,50,100")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--statics-model", default="negotiator_statics", choices=STATICS_MODELS)
     parser.add_argument("--json", dest="json_out", help="write the rows as JSON here")
     args = parser.parse_args()
     rows = []
     for height in [h.strip() for h in args.heights.split(",") if h.strip()]:
         timed = {m: median_time(lambda m=m, h=height: run(m, h), args.repeats)
-                 for m in ("negotiator_step", "negotiator_statics")}
-        (t_kin, r_kin), (t_sta, r_sta) = timed["negotiator_step"], timed["negotiator_statics"]
+                 for m in ("negotiator_step", args.statics_model)}
+        (t_kin, r_kin), (t_sta, r_sta) = timed["negotiator_step"], timed[args.statics_model]
         rows.append({"height": height, "kinematic": classify(r_kin.plan).label, "statics": classify(r_sta.plan).label,
                      "kinematic_s": round(t_kin, 3), "statics_s": round(t_sta, 3),
                      "statics_over_kinematic": round(t_sta / t_kin, 2)})
     ratios = [r["statics_over_kinematic"] for r in rows]
-    report(rows, f"Statics-aware vs kinematic model (forward, 1 worker, median of {args.repeats}); "
+    report(rows, f"{args.statics_model} vs the kinematic model (forward, 1 worker, median of {args.repeats}); "
            f"median ratio {statistics.median(ratios):.2f}", args.json_out)
 
 

@@ -29,13 +29,13 @@ def plan(height: str | None, start: str = "forward", **overrides: str):
 
 
 def test_the_com_parameters_come_from_the_mass_layout_and_move_the_limits():
-    default = E.ROBOTS[0].plan_overrides(STATICS)
+    default = E.ROBOTS[0].plan_overrides(STATICS, 20)
     assert default == {"com_lead": "3.36 cm", "com_height": "2.26 cm"}
     # the kinematic model cannot see the COM: its COM robots share the default geometry's plans
     kinematic = cpqplan.shipped_model("negotiator_step")
-    assert E.ROBOTS[3].plan_overrides(kinematic) == {} and E.ROBOTS[3].plan_group(kinematic) == "default"
+    assert E.ROBOTS[3].plan_overrides(kinematic, 20) == {} and E.ROBOTS[3].plan_group(kinematic) == "default"
     assert E.ROBOTS[3].plan_group(STATICS) == "COM -5 cm"
-    assert float(E.ROBOTS[3].plan_overrides(STATICS)["com_lead"].split()[0]) < 3.36
+    assert float(E.ROBOTS[3].plan_overrides(STATICS, 20)["com_lead"].split()[0]) < 3.36
     one, two = model_limits(30, 60, 3.36, 2.26)
     assert 25.5 < one < 26.0 and 49.5 < two < 50.0  # below the kinematic 30 / 60
     forward, back = model_limits(30, 60, 8.36, 2.26), model_limits(30, 60, -1.64, 2.26)

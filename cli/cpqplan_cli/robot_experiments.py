@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -169,6 +170,11 @@ def envelope_cmd(
     console.print(f"wrote {out / 'envelope.csv'}, {out / 'envelope.json'}, {out / 'envelope.png'}")
 
 
+class StaticsModel(StrEnum):
+    statics = "negotiator_statics"
+    face = "negotiator_face"
+
+
 @experiment_app.command("agreement")
 def agreement_cmd(
     envelope: Annotated[list[Path] | None, typer.Option(help="An envelope's folder or envelope.json (from "
@@ -177,6 +183,9 @@ def agreement_cmd(
                                                              "approach.")] = None,
     margin: Annotated[float, typer.Option(min=0, help="Cells this close (cm) to a simulated boundary are "
                                                       "'near' it and left out of the target.")] = 2.0,
+    statics_model: Annotated[StaticsModel, typer.Option(help="The statics-aware model to compare: "
+                                                             "negotiator_statics, or its face-climb sibling "
+                                                             "negotiator_face.")] = StaticsModel.statics,
     executor: ExecutorOpt = "processes",
     jobs: Annotated[int, typer.Option(min=1, help="Plans at once (local processes).")] = 2,
     scheduler: SchedulerOpt = None,
@@ -201,15 +210,17 @@ def agreement_cmd(
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                       console=console, transient=True) as progress:
             task = progress.add_task("agreement", total=len(keys))
-            rows = A.run(cells, margin=margin, executor=executor, workers=jobs, scheduler=scheduler,
+            rows = A.run(cells, margin=margin, statics_model=statics_model.value, executor=executor, workers=jobs,
+                         scheduler=scheduler,
                          on_row=lambda r: progress.update(task, advance=1, description=(
                              f"{r.robot}, {r.height:g} cm: {r.kinematic.label} / {r.statics.label}")))
-        A.write(out, rows, {"envelope": [str(p) for p in envelope], "margin": margin})
+        A.write(out, rows, {"envelope": [str(p) for p in envelope], "margin": margin,
+                            "statics_model": statics_model.value})
     except Exception as exc:
         _fail(exc)
     view = Table(title="Planner and physics: the models' answers beside the simulated envelope (green agrees, "
                        "red disagrees, yellow untested)", header_style="bold")
-    for col in ("robot", "height (cm)", "kinematic model", "statics-aware model", "simulated", "near a boundary",
+    for col in ("robot", "height (cm)", "kinematic model", statics_model.value, "simulated", "near a boundary",
                 "why the statics plan failed"):
         view.add_column(col)
     mark = {"agrees": "[green]", "disagrees": "[red]", "untested": "[yellow]"}
@@ -219,7 +230,7 @@ def agreement_cmd(
                      "yes" if r.near_boundary else "", r.failure("statics"))
     console.print(view)
     s = A.summary(rows)
-    for which, name in (("kinematic", "kinematic model"), ("statics", "statics-aware model")):
+    for which, name in (("kinematic", "kinematic model"), ("statics", statics_model.value)):
         v = s[which]
         console.print(f"{name}: agrees {v['agrees']}, disagrees {v['disagrees']}, untested {v['untested']} of "
                       f"{s['rows']}; away from a boundary {v['agrees_away']} / {v['disagrees_away']} / "

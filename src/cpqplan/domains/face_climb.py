@@ -141,3 +141,44 @@ def face_climb(robot: RobotParams, theta_f: float, height: float, resolution: fl
 def first_block(stances: list[FaceStance], torque_limit: float) -> FaceStance | None:
     """The lowest stance where the end cannot rise by sliding up the face within the servo's torque."""
     return next((s for s in stances if s.blocked_by(torque_limit)), None)
+
+
+FOLD_ANGLES = (-179.0, *np.arange(-175.0, -90.0, 5.0))  # deg: the angles the window is sought among
+
+
+@dataclass(frozen=True)
+class FoldWindow:
+    """The flipper angles (deg) at which the far end slides highest up the face, most folded first."""
+
+    first: float
+    last: float
+    reach: float  # m: how high the end gets at those angles (the step's height if it gets onto the top)
+
+    def overrides(self) -> dict[str, str]:
+        """The face-climb model's parameters for this window (models/negotiator_face.yaml)."""
+        return {"fold_from": f"{-self.first:g} deg", "fold_to": f"{-self.last:g} deg"}
+
+
+def reach(robot: RobotParams, theta_f: float) -> float:
+    """How high (m) the far end slides up the face with the flippers at ``theta_f``: the step's height if it
+    gets onto the top, else the end's height at the first stance that does not climb (it jams, stalls, or
+    tips the robot up off the face). The servo's torque does not stop it: where the tips need more, the
+    servo yields and the flippers fold further back, towards the angles that need less."""
+    stop = next((s for s in face_climb(robot, theta_f, robot.h_step) if s.verdict is not Verdict.CLIMBS), None)
+    return robot.h_step if stop is None else stop.end_height
+
+
+def fold_window(robot: RobotParams) -> FoldWindow:
+    """The contiguous run of ``FOLD_ANGLES`` that gets the end highest (onto the top where any does),
+    starting from the most folded such angle. A run of one angle is widened by half a step each way, so the
+    model's two landmarks stay distinct."""
+    reaches = [reach(robot, a) for a in FOLD_ANGLES]
+    best = min(robot.h_step, max(reaches)) - 1e-9
+    start = next(k for k, r in enumerate(reaches) if r >= best)
+    stop = start
+    while stop + 1 < len(FOLD_ANGLES) and reaches[stop + 1] >= best:
+        stop += 1
+    first, last = float(FOLD_ANGLES[start]), float(FOLD_ANGLES[stop])
+    if first == last:
+        first, last = max(first - 2.5, -179.5), last + 2.5
+    return FoldWindow(first, last, float(reaches[start]))

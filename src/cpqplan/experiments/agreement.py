@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from ..domains.negotiator import classify
-from ..errors import DataFileError
+from ..errors import ArgumentError, DataFileError
 from ..jobs import make_executor
 from ..jsonfile import read_json
 from ..model.problem import load_problem
@@ -34,7 +34,8 @@ from ..solve import solve
 from ..writing import write_text
 from .envelope import ROBOTS, Cell, Robot
 
-MODELS = {"kinematic": "negotiator_step", "statics": "negotiator_statics"}
+MODELS = {"kinematic": "negotiator_step", "statics": "negotiator_statics"}  # the default pair
+STATICS_MODELS = ("negotiator_statics", "negotiator_face")  # the statics-aware models a run may compare
 VERDICTS = ("agrees", "disagrees", "untested")
 MARGIN = 2.0  # cm: how close to a simulated boundary a cell counts as "near" it
 
@@ -89,10 +90,12 @@ class Row:
                 "kinematic_failure": self.failure("kinematic"), "statics_failure": self.failure("statics")}
 
 
-def answer(which: str, robot: Robot, height: float, *, max_horizon: int = 40) -> Answer:
-    """What the ``which`` model plans for ``robot`` at ``height`` cm (forward start, shortest then fewest actions)."""
-    path = shipped_model(MODELS[which])
-    problem = load_problem(path, "forward", overrides={"h_step": f"{height:g} cm", **robot.plan_overrides(path)})
+def answer(model: str, robot: Robot, height: float, *, max_horizon: int = 40) -> Answer:
+    """What the shipped ``model`` plans for ``robot`` at ``height`` cm (forward start, shortest then fewest
+    actions)."""
+    path = shipped_model(model)
+    overrides = {"h_step": f"{height:g} cm", **robot.plan_overrides(path, height)}
+    problem = load_problem(path, "forward", overrides=overrides)
     result = solve(problem, engine="cpsat", workers=1, min_actions=True, max_horizon=max_horizon)
     found = classify(result.plan)
     return Answer(found.approach, found.label, result.plan.length if result.plan else None, result.status.value,
@@ -115,14 +118,19 @@ def simulated_boundaries(cells: Sequence[Cell]) -> dict[str, list[float]]:
 
 def _job(context: dict[str, Any], key: tuple[str, Robot, float]) -> Answer:
     which, robot, height = key
-    return answer(which, robot, height, max_horizon=context["max_horizon"])
+    return answer(context["models"][which], robot, height, max_horizon=context["max_horizon"])
 
 
 def run(cells: Sequence[Cell], *, robots: Sequence[Robot] = ROBOTS, margin: float = MARGIN, max_horizon: int = 40,
-        executor: str = "processes", workers: int = 2, scheduler: str | None = None,
-        on_row: Callable[[Row], None] | None = None) -> list[Row]:
+        statics_model: str = MODELS["statics"], executor: str = "processes", workers: int = 2,
+        scheduler: str | None = None, on_row: Callable[[Row], None] | None = None) -> list[Row]:
     """One row per (robot, height) of the envelope's cells, both models planned for each (one CP-SAT worker
-    a plan; the plans run in parallel through ``cpqplan.jobs``)."""
+    a plan; the plans run in parallel through ``cpqplan.jobs``). ``statics_model`` is the statics-aware
+    model compared: the shipped ``negotiator_statics`` or its face-climb sibling ``negotiator_face``."""
+    if statics_model not in STATICS_MODELS:
+        raise ArgumentError(f"{statics_model!r} is not a statics-aware model (choose from "
+                            f"{', '.join(STATICS_MODELS)})", field="statics_model")
+    models = {**MODELS, "statics": statics_model}
     known = {r.name: r for r in robots}
     unknown = sorted({c.robot for c in cells} - set(known))
     if unknown:
@@ -132,7 +140,8 @@ def run(cells: Sequence[Cell], *, robots: Sequence[Robot] = ROBOTS, margin: floa
     jobs = [(which, known[name], height) for name, height in keys for which in MODELS]
     answers: dict[tuple[str, str, float], Answer] = {}
     rows = []
-    with make_executor(executor, workers=workers, scheduler=scheduler, context={"max_horizon": max_horizon}) as ex:
+    context = {"max_horizon": max_horizon, "models": models}
+    with make_executor(executor, workers=workers, scheduler=scheduler, context=context) as ex:
         for i, found in ex.as_completed(_job, jobs):
             which, robot, height = jobs[i]
             answers[(which, robot.name, height)] = found

@@ -28,6 +28,7 @@ from typing import Any
 
 from ..arguments import positive, whole
 from ..climb import plan_climb
+from ..domains.face_climb import fold_window
 from ..domains.negotiator import classify
 from ..domains.statics import StaticsThresholds, com_shifted, statics_overrides
 from ..errors import ArgumentError
@@ -64,12 +65,16 @@ class Robot:
         base = RobotParams.from_model(model)
         return com_shifted(base, self.com_shift) if self.com_shift else base
 
-    def plan_overrides(self, model: str | Path) -> dict[str, str]:
-        """The parameters a plan for this robot sets in ``model``: the flipper length, and where the model
-        declares the COM (the statics-aware one) the COM's lead and height from this robot's mass layout."""
+    def plan_overrides(self, model: str | Path, height: float) -> dict[str, str]:
+        """The parameters a plan for this robot sets in ``model``: the flipper length; where the model
+        declares the COM (the statics-aware one) the COM's lead and height from this robot's mass layout; and
+        where it declares the face climb's window, the window for this robot and a step of ``height`` cm."""
         overrides = self.overrides()
         if com_aware(model):
             overrides.update(statics_overrides(self.params(load_model(model, overrides))))
+        if declares(model, "fold_from"):
+            step = load_model(model, {**overrides, "h_step": f"{height:g} cm"})
+            overrides.update(fold_window(self.params(step)).overrides())
         return overrides
 
     def plan_group(self, model: str | Path) -> str:
@@ -78,9 +83,13 @@ class Robot:
 
 
 @functools.cache
+def declares(model: str | Path, parameter: str) -> bool:
+    return parameter in load_model(model).parameters
+
+
 def com_aware(model: str | Path) -> bool:
     """Does ``model`` declare the COM's position (com_lead), so each robot's COM changes its plans?"""
-    return "com_lead" in load_model(model).parameters
+    return declares(model, "com_lead")
 
 
 ROBOTS = (Robot("default"), Robot("flipper 45 cm", f_length=45.0), Robot("COM +5 cm", com_shift=0.05),
@@ -116,7 +125,7 @@ def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
     model = context["model"]
     robots = [r for r in context["robots"] if r.plan_group(model) == group]
     report = plan_climb(f"{height:g}", start=SCENARIO[approach], model=model, max_horizon=context["max_horizon"],
-                        overrides=robots[0].plan_overrides(model))
+                        overrides=robots[0].plan_overrides(model, height))
     problem, plan, refinement, values = report.problem, report.plan, report.refinement, report.refined_values
     seconds = report.plan_seconds
     found = classify(plan).approach
