@@ -70,11 +70,12 @@ class Robot:
         declares the COM (the statics-aware one) the COM's lead and height from this robot's mass layout; and
         where it declares the face climb's window, the window for this robot and a step of ``height`` cm."""
         overrides = self.overrides()
-        if com_aware(model):
-            overrides.update(statics_overrides(self.params(load_model(model, overrides))))
-        if declares(model, "fold_from"):
-            step = load_model(model, {**overrides, "h_step": f"{height:g} cm"})
-            overrides.update(fold_window(self.params(step)).overrides())
+        if not com_aware(model):
+            return overrides
+        params = self.params(load_model(model, {**overrides, "h_step": f"{height:g} cm"}))
+        overrides.update(statics_overrides(params))
+        if declares(model, "fold_from"):  # the face-climb model, which extends the statics-aware one
+            overrides.update(fold_window(params).overrides())
         return overrides
 
     def plan_group(self, model: str | Path) -> str:
