@@ -19,7 +19,7 @@ from timing import median_time, report  # benchmarks/timing.py (the script folde
 import cpqplan
 from cpqplan.domains.negotiator import classify
 from cpqplan.engines.explicit.planner import PlanResult
-from cpqplan.experiments.agreement import STATICS_MODELS
+from cpqplan.shipped import STATICS_MODELS
 
 
 def run(model: str, height: str) -> PlanResult:

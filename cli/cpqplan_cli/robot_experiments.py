@@ -10,6 +10,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from cpqplan.shipped import STATICS_MODELS
+
 from .app import ExecutorOpt, SchedulerOpt
 from .experiment import experiment_app
 from .output import output_folder
@@ -170,9 +172,7 @@ def envelope_cmd(
     console.print(f"wrote {out / 'envelope.csv'}, {out / 'envelope.json'}, {out / 'envelope.png'}")
 
 
-class StaticsModel(StrEnum):
-    statics = "negotiator_statics"
-    face = "negotiator_face"
+StaticsModel = StrEnum("StaticsModel", {name: name for name in STATICS_MODELS})
 
 
 @experiment_app.command("agreement")
@@ -185,7 +185,7 @@ def agreement_cmd(
                                                       "'near' it and left out of the target.")] = 2.0,
     statics_model: Annotated[StaticsModel, typer.Option(help="The statics-aware model to compare: "
                                                              "negotiator_statics, or its face-climb sibling "
-                                                             "negotiator_face.")] = StaticsModel.statics,
+                                                             "negotiator_face.")] = StaticsModel.negotiator_statics,
     executor: ExecutorOpt = "processes",
     jobs: Annotated[int, typer.Option(min=1, help="Plans at once (local processes).")] = 2,
     scheduler: SchedulerOpt = None,

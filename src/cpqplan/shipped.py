@@ -6,6 +6,8 @@ from pathlib import Path
 
 from .errors import ProblemError
 
+# the Negotiator models that know the centre of mass: the statics-aware one and its face-climb sibling
+STATICS_MODELS = ("negotiator_statics", "negotiator_face")
 _PACKAGED = Path(__file__).parent / "shipped_models"
 _CHECKOUT = Path(__file__).resolve().parents[2] / "models"
 

@@ -164,7 +164,7 @@ def reach(robot: RobotParams, theta_f: float) -> float:
     gets onto the top, else the end's height at the first stance that does not climb (it jams, stalls, or
     tips the robot up off the face). The servo's torque does not stop it: where the tips need more, the
     servo yields and the flippers fold further back, towards the angles that need less."""
-    stop = next((s for s in face_climb(robot, theta_f, robot.h_step) if s.verdict is not Verdict.CLIMBS), None)
+    stop = first_block(face_climb(robot, theta_f, robot.h_step), torque_limit=math.inf)
     return robot.h_step if stop is None else stop.end_height
 
 

@@ -29,13 +29,12 @@ from ..errors import ArgumentError, DataFileError
 from ..jobs import make_executor
 from ..jsonfile import read_json
 from ..model.problem import load_problem
-from ..shipped import shipped_model
+from ..shipped import STATICS_MODELS, shipped_model
 from ..solve import solve
 from ..writing import write_text
 from .envelope import ROBOTS, Cell, Robot
 
 MODELS = {"kinematic": "negotiator_step", "statics": "negotiator_statics"}  # the default pair
-STATICS_MODELS = ("negotiator_statics", "negotiator_face")  # the statics-aware models a run may compare
 VERDICTS = ("agrees", "disagrees", "untested")
 MARGIN = 2.0  # cm: how close to a simulated boundary a cell counts as "near" it
 
