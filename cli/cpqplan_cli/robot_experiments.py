@@ -119,6 +119,9 @@ def envelope_cmd(
                                       help="Folder for envelope.csv, envelope.json and envelope.png.")]
     = Path("envelope"),
     model: Annotated[Path | None, typer.Option(help="A variant of the Negotiator model.")] = None,
+    probe: Annotated[bool, typer.Option(help="Execute a height the planner has no plan of an approach for with "
+                                             "the plan of the highest height below it (--step apart) that has "
+                                             "one, so it gets a simulated outcome.")] = False,
 ) -> None:
     """Where the simulated robot climbs, per approach and robot (docs/experiments/envelope.md)."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -147,16 +150,18 @@ def envelope_cmd(
             task = progress.add_task("envelope", total=None)
             cells = E.run(heights, robots=[known[n] for n in chosen], approaches=[int(a) for a in picked],
                           budget=budget, refine_boundaries=fine > 0,
-                          fine=fine or 1.0, model=model, executor=executor, workers=jobs, scheduler=scheduler,
+                          fine=fine or 1.0, model=model, probe=probe, probe_step=step, executor=executor,
+                          workers=jobs, scheduler=scheduler,
                           on_cell=lambda c: progress.update(task, advance=1, description=(
                               f"{c.robot}, Approach {c.approach}, {c.height:g} cm: "
                               f"{'climbed' if c.climbed else c.reason or c.plan}")))
         E.write(out, cells, {"budget": budget, "grid": heights, "fine": fine, "robots": chosen,
-                             "approaches": [int(a) for a in picked]}, source)
+                             "approaches": [int(a) for a in picked], "probe": probe}, source)
     except Exception as exc:
         _fail(exc)
     view = Table(title=f"Simulated envelope (budget {budget} trials per cell)", header_style="bold")
-    for col in ("robot", "approach", "climbed (cm)", "statics limit (cm)", "kinematic limit (cm)", "boundaries"):
+    for col in ("robot", "approach", "climbed (cm)", "probed (cm)", "statics limit (cm)", "kinematic limit (cm)",
+                "boundaries"):
         view.add_column(col)
     bounds = E.boundaries(cells)
     for robot in chosen:
@@ -165,8 +170,9 @@ def envelope_cmd(
             if not group:
                 continue
             climbed = ", ".join(f"{c.height:g}" for c in group if c.climbed) or "-"
+            probed = ", ".join(f"{c.height:g}" for c in group if c.plan == "probe") or "-"
             statics, kinematic = E.limits(known[robot], approach, model)
-            view.add_row(robot, str(approach), climbed, f"{statics:.1f}", f"{kinematic:g}",
+            view.add_row(robot, str(approach), climbed, probed, f"{statics:.1f}", f"{kinematic:g}",
                          "; ".join(f"{a:g}-{b:g}" for a, b in bounds.get((robot, approach), [])) or "-")
     console.print(view)
     console.print(f"wrote {out / 'envelope.csv'}, {out / 'envelope.json'}, {out / 'envelope.png'}")

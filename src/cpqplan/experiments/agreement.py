@@ -20,7 +20,7 @@ import itertools
 import json
 import statistics
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import MISSING, asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -101,6 +101,13 @@ def answer(model: str, robot: Robot, height: float, *, max_horizon: int = 40) ->
                   round(float(result.stats.get("seconds", 0.0)), 3))
 
 
+def failure_text(cell: Cell) -> str:
+    """A failed cell's reason, saying when it was a probe (the plan of a lower step, executed on this one)."""
+    if cell.probe_from is None:
+        return cell.reason
+    return f"{cell.reason} (probe: the {cell.probe_from:g} cm plan)"
+
+
 def simulated_boundaries(cells: Sequence[Cell]) -> dict[str, list[float]]:
     """Per robot, the heights midway between neighbouring grid heights whose set of climbing approaches differs."""
     by_robot: dict[str, dict[float, set[int]]] = {}
@@ -149,8 +156,8 @@ def run(cells: Sequence[Cell], *, robots: Sequence[Robot] = ROBOTS, margin: floa
                 row = Row(robot.name, height, answers[("kinematic", robot.name, height)],
                           answers[("statics", robot.name, height)],
                           sorted(c.approach for c in group if c.climbed),
-                          sorted(c.approach for c in group if c.plan == "plan"),
-                          {c.approach: c.reason for c in group if c.plan == "plan" and not c.climbed},
+                          sorted(c.approach for c in group if c.executed),
+                          {c.approach: failure_text(c) for c in group if c.executed and not c.climbed},
                           any(abs(height - b) <= margin for b in edges.get(robot.name, [])))
                 rows.append(row)
                 if on_row is not None:
@@ -180,7 +187,10 @@ CELL_TYPES: dict[str, tuple[str, ...]] = {
     "transitions": ("a whole number", "null"), "direct": ("true/false", "null"), "learnt": ("true/false", "null"),
     "trials": ("a whole number", "null"), "reason": ("text",), "statics": ("true/false",),
     "kinematic": ("true/false",), "plan_seconds": ("a number",), "wall_seconds": ("a number",),
+    "probe_from": ("a number", "null"),
 }
+# fields an envelope written before they existed may lack (the dataclass default holds)
+OPTIONAL = {name for name, f in Cell.__dataclass_fields__.items() if f.default is not MISSING}
 
 
 def _is(value: Any, kinds: tuple[str, ...]) -> bool:
@@ -203,11 +213,11 @@ def load_cells(path: Path) -> list[Cell]:
     fields = set(Cell.__dataclass_fields__)
     cells = []
     for i, c in enumerate(data["cells"]):
-        missing = sorted(fields - set(c))
+        missing = sorted(fields - OPTIONAL - set(c))
         if missing:
             raise DataFileError(f"lacks {', '.join(missing)}", source=str(path), field=f"cells[{i}]")
         for name, kinds in CELL_TYPES.items():
-            if not _is(c[name], kinds):
+            if name in c and not _is(c[name], kinds):
                 raise DataFileError(f"{c[name]!r} is not {' or '.join(kinds)}", source=str(path),
                                     field=f"cells[{i}].{name}")
         if c["approach"] not in (1, 2):

@@ -9,7 +9,9 @@ base (the kinematic model cannot see it, so those robots share the default geome
 statics-aware model sees it, so there each robot is planned with its own COM).
 
 One job plans one (plan group, approach, height) and executes the plan on every robot of that group; jobs
-go through `cpqplan.jobs`. The executor's skills and the budget are frozen before a run: the output records
+go through `cpqplan.jobs`. With ``probe``, a height the planner cannot plan an approach at is still executed: the
+approach's plan from the highest height below it that has one, on this step (``probe_job``), so "no plan" becomes
+a simulated outcome rather than a gap. The executor's skills and the budget are frozen before a run: the output records
 the source commit and the budget.
 """
 
@@ -22,7 +24,7 @@ import itertools
 import json
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +36,7 @@ from ..domains.statics import StaticsThresholds, com_shifted, statics_overrides
 from ..errors import ArgumentError
 from ..jobs import make_executor
 from ..model.loader import load_model
+from ..model.problem import load_problem
 from ..robot import RobotParams
 from ..shipped import negotiator_model
 from ..writing import save_figure, write_text
@@ -102,7 +105,8 @@ class Cell:
     robot: str
     approach: int
     height: float
-    plan: str  # "plan" (of the asked approach), "no plan", or "other approach" (the path constraint let one through)
+    plan: str  # "plan" (of the asked approach), "no plan", "other approach" (the path constraint let one through),
+    # or "probe" (no plan here: the plan of ``probe_from`` cm executed on this step)
     transitions: int | None
     direct: bool | None  # the refined policy climbed at once (None: nothing executed)
     learnt: bool | None  # the learner found a climbing policy within the budget (None: not needed / not run)
@@ -112,25 +116,72 @@ class Cell:
     kinematic: bool  # the kinematic thresholds say so
     plan_seconds: float
     wall_seconds: float
+    probe_from: float | None = None  # the height whose plan a probe executed (cm)
 
     @property
     def climbed(self) -> bool:
         return bool(self.direct or self.learnt)
 
+    @property
+    def executed(self) -> bool:
+        """Was this approach executed here (its own plan, or a probe)?"""
+        return self.plan in ("plan", "probe")
+
 
 def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
     """Plan one (plan group, approach, height) and try it on each robot of that group."""
-    from ..learn import learn
-
     group, approach, height = key
     model = context["model"]
     robots = [r for r in context["robots"] if r.plan_group(model) == group]
     report = plan_climb(f"{height:g}", start=SCENARIO[approach], model=model, max_horizon=context["max_horizon"],
                         overrides=robots[0].plan_overrides(model, height))
-    problem, plan, refinement, values = report.problem, report.plan, report.refinement, report.refined_values
+    found = classify(report.plan).approach
+    kind = "no plan" if report.plan is None else ("plan" if found == approach else "other approach")
+    return _try(context, robots, approach, height, kind, report)
+
+
+def source_job(context: dict[str, Any], key: tuple[str, int, float, float]) -> float | None:
+    """The highest height ``below - k step`` (k = 1, 2, ...; positive) at which the planner plans ``approach``
+    for the plan group: where a probe's plan comes from when the run has none below (None: no height has one)."""
+    group, approach, below, step = key
+    model = context["model"]
+    robot = next(r for r in context["robots"] if r.plan_group(model) == group)
+    height = round(below - step, 6)
+    while height > 0:
+        report = plan_climb(f"{height:g}", start=SCENARIO[approach], model=model, refine_plan=False,
+                            max_horizon=context["max_horizon"], overrides=robot.plan_overrides(model, height))
+        if classify(report.plan).approach == approach:
+            return height
+        height = round(height - step, 6)
+    return None
+
+
+def probe_job(context: dict[str, Any], key: tuple[str, int, float, float]) -> list[Cell]:
+    """Execute the approach's plan of ``source`` cm on a step of ``height`` cm, where the planner has none: the
+    plan's qualitative states are read against this step's landmarks (the goal included), its refined numbers
+    are the learner's starting point, and the learner gets the run's budget as for any cell."""
+    group, approach, height, source = key
+    model = context["model"]
+    robots = [r for r in context["robots"] if r.plan_group(model) == group]
+    report = plan_climb(f"{source:g}", start=SCENARIO[approach], model=model, max_horizon=context["max_horizon"],
+                        overrides=robots[0].plan_overrides(model, source))
+    if classify(report.plan).approach != approach:
+        raise RuntimeError(f"{group}, Approach {approach}: the plan of {source:g} cm is gone")
+    overrides = {**robots[0].plan_overrides(model, height), "h_step": f"{height:g} cm"}
+    report.problem = load_problem(model, SCENARIO[approach], overrides=overrides)
+    report.plan = replace(report.plan, model=report.problem.model, overrides=dict(report.problem.overrides),
+                          bounds=None, witnesses=None)
+    return _try(context, robots, approach, height, "probe", report, probe_from=source)
+
+
+def _try(context: dict[str, Any], robots: Sequence[Robot], approach: int, height: float, kind: str, report: Any,
+         probe_from: float | None = None) -> list[Cell]:
+    """The cells of one plan (``report``, a `ClimbReport`) tried on each robot: the refined policy, then the
+    learner within the budget."""
+    from ..learn import learn
+
+    problem, plan = report.problem, report.plan
     seconds = report.plan_seconds
-    found = classify(plan).approach
-    kind = "no plan" if plan is None else ("plan" if found == approach else "other approach")
     cells = []
     for robot in robots:
         params = robot.params(problem.model)
@@ -138,8 +189,8 @@ def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
         direct = learnt = trials = None
         reason = "no plan" if plan is None else ""
         t0 = time.perf_counter()
-        if kind == "plan":  # the learner's trial 1 is the refined policy itself (start="policy")
-            result = learn(plan, problem, refinement=refinement, values=values, robot=params,
+        if kind in ("plan", "probe"):  # the learner's trial 1 is the refined policy itself (start="policy")
+            result = learn(plan, problem, refinement=report.refinement, values=report.refined_values, robot=params,
                            budget=context["budget"], chains=4, seed=0, max_time=context["max_time"])
             direct = result.trials == 1
             learnt = result.success if not direct else None
@@ -147,7 +198,7 @@ def _job(context: dict[str, Any], key: tuple[str, int, float]) -> list[Cell]:
             reason = "" if result.success else max(result.records, key=lambda t: t.reward).reason
         cells.append(Cell(robot.name, approach, height, kind, plan.length if plan else None, direct, learnt, trials,
                           reason, statics.possible(approach, height), height <= _kinematic_limit(statics, approach),
-                          round(seconds, 2), round(seconds + time.perf_counter() - t0, 2)))
+                          round(seconds, 2), round(seconds + time.perf_counter() - t0, 2), probe_from))
     return cells
 
 
@@ -202,11 +253,14 @@ def refinement_heights(cells: Sequence[Cell], robots: Sequence[Robot], fine: flo
 
 def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approaches: Sequence[int] = APPROACHES,
         budget: int = BUDGET, refine_boundaries: bool = True, fine: float = 1.0, model: str | Path | None = None,
-        max_horizon: int = 40, max_time: float = 120.0, executor: str = "processes", workers: int = 2,
-        scheduler: str | None = None, on_cell: Callable[[Cell], None] | None = None) -> list[Cell]:
+        max_horizon: int = 40, max_time: float = 120.0, probe: bool = False, probe_step: float = 5.0,
+        executor: str = "processes", workers: int = 2, scheduler: str | None = None,
+        on_cell: Callable[[Cell], None] | None = None) -> list[Cell]:
     """The envelope over ``heights`` (then, with ``refine_boundaries``, ``fine`` cm steps between each pair of
-    grid heights where the outcome changes); cells sorted by robot, approach and height. What it cannot take
-    (no heights, a height that is not a positive number, a budget below 1, a ``fine`` step that is not
+    grid heights where the outcome changes); with ``probe``, every cell without a plan of its approach is then
+    probed (``probe_job``) with the plan of the highest height below it that has one, looked for ``probe_step``
+    cm apart when the run holds none. Cells sorted by robot, approach and height. What it cannot take (no
+    heights, a height that is not a positive number, a budget below 1, a ``fine`` or ``probe_step`` that is not
     positive, a time limit that is not positive) is an ArgumentError before anything runs."""
     if not heights:
         raise ArgumentError("no heights given", field="heights")
@@ -216,25 +270,59 @@ def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approache
     positive("max_time", max_time)
     if refine_boundaries:
         positive("fine", fine)
+    if probe:
+        positive("probe_step", probe_step)
     path = negotiator_model(model)
     context = {"robots": list(robots), "model": path, "max_horizon": max_horizon, "max_time": max_time,
                "budget": budget}
     groups = list(dict.fromkeys(r.plan_group(path) for r in robots))
     cells: list[Cell] = []
     with make_executor(executor, workers=workers, scheduler=scheduler, context=context) as ex:
-        def sweep(keys: list[tuple[str, int, float]]) -> None:
-            for _, group in ex.as_completed(_job, keys):
+        def sweep(job: Callable[..., list[Cell]], keys: list[tuple[Any, ...]]) -> None:
+            for _, group in ex.as_completed(job, keys):
                 cells.extend(group)
                 if on_cell is not None:
                     for c in group:
                         on_cell(c)
 
-        sweep([(g, a, h) for g in groups for a in approaches for h in heights])
+        sweep(_job, [(g, a, h) for g in groups for a in approaches for h in heights])
         if refine_boundaries:
             extra = refinement_heights(cells, robots, fine, path)
-            sweep([(g, a, h) for (g, a), hs in extra.items() for h in hs])
+            sweep(_job, [(g, a, h) for (g, a), hs in extra.items() for h in hs])
+        if probe:
+            keys = probe_keys(cells, robots, path, probe_step, lambda ks: ex.map(source_job, ks))
+            probed = {(r.name, a, h) for g, a, h, _ in keys for r in robots if r.plan_group(path) == g}
+            cells[:] = [c for c in cells if (c.robot, c.approach, c.height) not in probed]
+            sweep(probe_job, keys)
     order = {r.name: i for i, r in enumerate(robots)}
     return sorted(cells, key=lambda c: (order[c.robot], c.approach, c.height))
+
+
+def probe_keys(cells: Sequence[Cell], robots: Sequence[Robot], model: str | Path, step: float,
+               find: Callable[[list[tuple[str, int, float, float]]], list[float | None]]
+               ) -> list[tuple[str, int, float, float]]:
+    """(plan group, approach, height, source height) for every cell not executed: the source is the highest
+    height below it that has a plan of that approach, in ``cells`` or, where they hold none, the one ``find``
+    returns for ``source_job``'s keys (descending from the lowest such height). A cell with no source stays."""
+    group = {r.name: r.plan_group(model) for r in robots}
+    planned: dict[tuple[str, int], set[float]] = {}
+    missing: dict[tuple[str, int], set[float]] = {}
+    for c in cells:
+        into = planned if c.plan == "plan" else missing if not c.executed else None
+        if into is not None:
+            into.setdefault((group[c.robot], c.approach), set()).add(c.height)
+    lowest = {k: min(hs) for k, hs in missing.items() if not any(p < min(hs) for p in planned.get(k, ()))}
+    searches = [(g, a, h, step) for (g, a), h in lowest.items()]
+    for (g, a, _, _), found in zip(searches, find(searches), strict=True):
+        if found is not None:
+            planned.setdefault((g, a), set()).add(found)
+    keys = []
+    for (g, a), hs in missing.items():
+        for h in sorted(hs):
+            below = [p for p in planned.get((g, a), ()) if p < h]
+            if below:
+                keys.append((g, a, h, max(below)))
+    return keys
 
 
 def csv_text(cells: Sequence[Cell]) -> str:
@@ -249,7 +337,7 @@ def csv_text(cells: Sequence[Cell]) -> str:
 
 def plot(cells: Sequence[Cell], path: Path) -> None:
     """Height on the x axis, one band per (robot, approach): climbed (green), not climbed (red), no plan
-    (grey); the statics limit as a black tick."""
+    (grey), a probe as a diamond; the statics limit as a black tick."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -260,15 +348,16 @@ def plot(cells: Sequence[Cell], path: Path) -> None:
     for y, (robot, approach) in enumerate(bands):
         group = sorted((c for c in cells if (c.robot, c.approach) == (robot, approach)), key=lambda c: c.height)
         for c in group:
-            colour = "tab:green" if c.climbed else ("0.75" if c.plan != "plan" else "tab:red")
-            ax.scatter([c.height], [y], color=colour, s=30, marker="s" if c.direct else "o", zorder=3)
+            colour = "tab:green" if c.climbed else ("tab:red" if c.executed else "0.75")
+            marker = "D" if c.plan == "probe" else "s" if c.direct else "o"
+            ax.scatter([c.height], [y], color=colour, s=30, marker=marker, zorder=3)
         limit = max((c.height for c in group if c.statics), default=None)
         if limit is not None:
             ax.plot([limit, limit], [y - 0.35, y + 0.35], color="black", linewidth=1.2)
     ax.set_yticks(range(len(bands)), [f"{r}: Approach {a}" for r, a in bands], fontsize=8)
     ax.set_xlabel("step height (cm)")
-    ax.set_title("Simulated envelope: green climbed (square: at once, circle: learnt), red failed, grey no plan; "
-                 "black: statics limit", fontsize=9)
+    ax.set_title("Simulated envelope: green climbed (square: at once, circle: learnt, diamond: probe), red failed, "
+                 "grey no plan; black: statics limit", fontsize=9)
     ax.grid(axis="x", color="0.9")
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
