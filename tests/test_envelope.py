@@ -50,6 +50,64 @@ def test_boundaries_and_the_heights_between_them():
     assert E.refinement_heights(cells, E.ROBOTS, 1.0) == {("default", 1): [11, 12, 13, 14, 16, 17, 18, 19]}
 
 
+def _cell(robot: str, h: float, plan: str, climbed: bool = False, approach: int = 1, probe_from=None) -> E.Cell:
+    return E.Cell(robot, approach, h, plan, 10 if plan != "no plan" else None, climbed if plan != "no plan" else None,
+                  None, None, "" if climbed else "tip-over", True, True, 1.0, 1.0, probe_from)
+
+
+def test_a_probe_takes_the_highest_plan_below_and_searches_only_where_the_run_has_none():
+    cells = [_cell("default", 20, "plan", True), _cell("default", 25, "plan"), _cell("default", 30, "no plan"),
+             _cell("default", 35, "other approach"), _cell("COM -5 cm", 35, "no plan"),
+             _cell("COM -5 cm", 40, "no plan"), _cell("default", 40, "no plan", approach=2),
+             _cell("default", 45, "probe", probe_from=25)]
+    robots = [E.ROBOTS[0], E.ROBOTS[3]]  # the kinematic model: one plan group, "default"
+    asked = []
+
+    def find(keys):
+        asked.extend(keys)
+        return [None for _ in keys]
+
+    keys = E.probe_keys(cells, robots, E.negotiator_model(None), 5.0, find)
+    # Approach 1: 30, 35 (one group for both robots) and 40 from the 25 cm plan; a probed cell is not probed again
+    assert keys == [("default", 1, 30, 25), ("default", 1, 35, 25), ("default", 1, 40, 25)]
+    assert asked == [("default", 2, 40, 5.0)]  # Approach 2 has no plan below 40 cm here: search, found none
+    assert E.probe_keys(cells, robots, E.negotiator_model(None), 5.0, lambda ks: [15.0 for _ in ks])[-1] == (
+        "default", 2, 40, 15.0)
+
+
+def test_a_probe_counts_as_executed_in_the_agreement():
+    from cpqplan.experiments import agreement as A
+
+    none = A.Answer(None, "no climb", None, "UNSOLVABLE_INCOMPLETELY", 1.0)
+    a2 = _cell("default", 40, "plan", approach=2)
+    probe = _cell("default", 40, "probe", probe_from=25)
+    assert probe.executed and not _cell("default", 40, "no plan").executed
+    assert A.failure_text(probe) == "tip-over (probe: the 25 cm plan)" and A.failure_text(a2) == "tip-over"
+    row = A.Row("default", 40, none, none, [], [1, 2], {1: A.failure_text(probe), 2: a2.reason}, False)
+    assert row.verdict("statics") == "agrees"
+    row.tried = [2]  # without the probe Approach 1 was never executed: a no-plan answer stays untested
+    assert row.verdict("statics") == "untested"
+
+
+@pytest.mark.slow
+def test_a_probe_executes_the_highest_plan_below_on_the_higher_step(tmp_path):
+    """35 cm is above Approach 1's kinematic limit (30 cm): the 30 cm plan, read against the 35 cm step,
+    tips the robot over (seen in a real run; the learner's second trial too)."""
+    from typer.testing import CliRunner
+
+    from cpqplan_cli.app import app
+
+    result = CliRunner().invoke(app, ["experiment", "envelope", "--from", "35", "--to", "35", "--fine", "0",
+                                      "--robots", "default", "--approaches", "1", "--budget", "2", "--probe",
+                                      "--executor", "serial", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    data = json.loads((tmp_path / "envelope.json").read_text())
+    (cell,) = data["cells"]
+    assert data["probe"] is True
+    assert cell["plan"] == "probe" and cell["probe_from"] == 30 and cell["transitions"] == 13
+    assert cell["climbed"] is False and cell["reason"].startswith("tip-over") and not cell["kinematic"]
+
+
 @pytest.mark.slow
 def test_envelope_cells_at_20_cm(tmp_path):
     robots = [E.ROBOTS[0], E.ROBOTS[3]]  # default and COM -5 cm share the default geometry's plans
@@ -122,13 +180,18 @@ def test_an_envelope_cell_of_the_wrong_type_is_a_data_file_error(tmp_path):
     good = asdict(E.Cell("default", 1, 10.0, "plan", 13, True, None, 1, "", True, True, 1.0, 9.0))
     for change, field in (({"approach": "1"}, "cells[0].approach"), ({"direct": "no"}, "cells[0].direct"),
                           ({"height": None}, "cells[0].height"), ({"robot": 3}, "cells[0].robot"),
-                          ({"approach": 3}, "cells[0].approach"), ({"transitions": True}, "cells[0].transitions")):
+                          ({"approach": 3}, "cells[0].approach"), ({"transitions": True}, "cells[0].transitions"),
+                          ({"probe_from": "30"}, "cells[0].probe_from")):
         path = tmp_path / "envelope.json"
         path.write_text(json.dumps({"format": "cpqplan.envelope", "cells": [{**good, **change}]}))
         with pytest.raises(DataFileError, match=rf"envelope\.json: {re.escape(field)}: "):
             agreement.load_cells(path)
     path.write_text(json.dumps({"format": "cpqplan.envelope", "cells": [good]}))
     assert agreement.load_cells(path)[0].climbed
+    # an envelope written before probes existed has no probe_from: its cells were no probes
+    del good["probe_from"]
+    path.write_text(json.dumps({"format": "cpqplan.envelope", "cells": [good]}))
+    assert agreement.load_cells(path)[0].probe_from is None
 
 
 def test_no_rows_meet_no_target_and_no_runs_write_nothing(tmp_path):

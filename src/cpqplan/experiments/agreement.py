@@ -8,7 +8,8 @@ mass layout (``Robot.plan_overrides``), so a robot whose COM is moved gets other
 rule.
 A model's answer agrees with the simulation when the approach it plans climbed in simulation, or when it
 plans nothing and no approach climbed; it is untested when the envelope did not execute its approach
-(``Row.verdict``). Cells within ``margin`` cm of a height where the simulated outcome changes are marked as
+(``Row.verdict``). A probe (``envelope.probe_job``: a lower step's plan executed on this one) counts as
+executed. Cells within ``margin`` cm of a height where the simulated outcome changes are marked as
 near a boundary: the target (no disagreement elsewhere) leaves them out.
 """
 

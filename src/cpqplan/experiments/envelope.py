@@ -356,8 +356,8 @@ def plot(cells: Sequence[Cell], path: Path) -> None:
             ax.plot([limit, limit], [y - 0.35, y + 0.35], color="black", linewidth=1.2)
     ax.set_yticks(range(len(bands)), [f"{r}: Approach {a}" for r, a in bands], fontsize=8)
     ax.set_xlabel("step height (cm)")
-    ax.set_title("Simulated envelope: green climbed (square: at once, circle: learnt, diamond: probe), red failed, "
-                 "grey no plan; black: statics limit", fontsize=9)
+    ax.set_title("Simulated envelope: green climbed (square: at once, circle: learnt, diamond: probe),\n"
+                 "red failed, grey no plan; black: statics limit", fontsize=9)
     ax.grid(axis="x", color="0.9")
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
