@@ -156,22 +156,27 @@ def source_job(context: dict[str, Any], key: tuple[str, int, float, float]) -> f
     return None
 
 
-def probe_job(context: dict[str, Any], key: tuple[str, int, float, float]) -> list[Cell]:
-    """Execute the approach's plan of ``source`` cm on a step of ``height`` cm, where the planner has none: the
-    plan's qualitative states are read against this step's landmarks (the goal included), its refined numbers
-    are the learner's starting point, and the learner gets the run's budget as for any cell."""
-    group, approach, height, source = key
+def probe_job(context: dict[str, Any], key: tuple[str, int, float, tuple[float, ...]]) -> list[Cell]:
+    """Execute the approach's plan of ``source`` cm on steps of each of ``heights`` cm, where the planner has
+    none (planned once for them all): the plan's qualitative states are read against each step's landmarks (the
+    goal included), its refined numbers are the learner's starting point, and the learner gets the run's
+    budget as for any cell."""
+    group, approach, source, heights = key
     model = context["model"]
     robots = [r for r in context["robots"] if r.plan_group(model) == group]
     report = plan_climb(f"{source:g}", start=SCENARIO[approach], model=model, max_horizon=context["max_horizon"],
                         overrides=robots[0].plan_overrides(model, source))
     if classify(report.plan).approach != approach:
         raise RuntimeError(f"{group}, Approach {approach}: the plan of {source:g} cm is gone")
-    overrides = {**robots[0].plan_overrides(model, height), "h_step": f"{height:g} cm"}
-    report.problem = load_problem(model, SCENARIO[approach], overrides=overrides)
-    report.plan = replace(report.plan, model=report.problem.model, overrides=dict(report.problem.overrides),
-                          bounds=None, witnesses=None)
-    return _try(context, robots, approach, height, "probe", report, probe_from=source)
+    cells = []
+    for height in heights:
+        overrides = {**robots[0].plan_overrides(model, height), "h_step": f"{height:g} cm"}
+        problem = load_problem(model, SCENARIO[approach], overrides=overrides)
+        plan = replace(report.plan, model=problem.model, overrides=dict(problem.overrides), bounds=None,
+                       witnesses=None)
+        cells += _try(context, robots, approach, height, "probe", replace(report, problem=problem, plan=plan),
+                      probe_from=source)
+    return cells
 
 
 def _try(context: dict[str, Any], robots: Sequence[Robot], approach: int, height: float, kind: str, report: Any,
@@ -293,7 +298,10 @@ def run(heights: Sequence[float], *, robots: Sequence[Robot] = ROBOTS, approache
             keys = probe_keys(cells, robots, path, probe_step, lambda ks: ex.map(source_job, ks))
             probed = {(r.name, a, h) for g, a, h, _ in keys for r in robots if r.plan_group(path) == g}
             cells[:] = [c for c in cells if (c.robot, c.approach, c.height) not in probed]
-            sweep(probe_job, keys)
+            batches: dict[tuple[str, int, float], list[float]] = {}
+            for g, a, h, source in keys:  # one job per source plan, planned once for all its heights
+                batches.setdefault((g, a, source), []).append(h)
+            sweep(probe_job, [(g, a, source, tuple(hs)) for (g, a, source), hs in batches.items()])
     order = {r.name: i for i, r in enumerate(robots)}
     return sorted(cells, key=lambda c: (order[c.robot], c.approach, c.height))
 
