@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..domains.negotiator import Classification, classify
-from ..model.problem import load_problem
+from ..model.problem import Problem, load_problem
 from ..plan import Plan
 from ..shipped import negotiator_model
 from ..solve import solve
@@ -81,6 +81,12 @@ class Row:
                 "agrees": self.agrees, "valid": self.valid, "actions": self.actions, "explicit": self.explicit}
 
 
+def problem_of(config: Configuration, model: str | Path | None = None) -> Problem:
+    """The planning problem of one configuration, from the Negotiator model (or a variant of it)."""
+    overrides = {"h_step": config.step_height} if config.step_height else {}
+    return load_problem(negotiator_model(model), config.start, overrides=overrides, quantitative=config.quantitative)
+
+
 def run_row(config: Configuration, *, model: str | Path | None = None, workers: int = 1,
             max_horizon: int = 40, astar_timeout: float | None = None) -> Row:
     """Plan one configuration with CP-SAT and, given a time budget, with the explicit A* (MaxQMD).
@@ -88,9 +94,7 @@ def run_row(config: Configuration, *, model: str | Path | None = None, workers: 
     One worker by default: CP-SAT is then deterministic, so ties between equally cheap plans are broken
     the same way on every run. In the qualitative reverse row some tied plans rest the flipper tip on
     the top under a raised front, a fall-prevention state that qualitatively serves no purpose."""
-    path = negotiator_model(model)
-    overrides = {"h_step": config.step_height} if config.step_height else {}
-    problem = load_problem(path, config.start, overrides=overrides, quantitative=config.quantitative)
+    problem = problem_of(config, model)
     began = time.perf_counter()
     result = solve(problem, engine="cpsat", workers=workers, min_actions=True, max_horizon=max_horizon)
     seconds = time.perf_counter() - began
