@@ -22,13 +22,13 @@ from timing import median_time, report  # benchmarks/timing.py (the script folde
 
 from cpqplan.engines import cpsat
 from cpqplan.engines.explicit.planner import PlanResult
-from cpqplan.experiments.table2 import CONFIGURATIONS, Row, problem_of, run_row
+from cpqplan.experiments.table2 import CONFIGURATIONS, problem_of, run_row
 from cpqplan.model.problem import Problem
 
 
-def floor_solve(problem: Problem, row: Row, workers: int, max_horizon: int) -> PlanResult:
-    """The row's solve (shortest, then fewest actions) with the horizon schedule started at its answer."""
-    return cpsat.plan_auto(problem, max_horizon=max_horizon, start=row.length or max_horizon,
+def floor_solve(problem: Problem, start: int, workers: int, max_horizon: int) -> PlanResult:
+    """The row's solve (shortest, then fewest actions) with the horizon schedule started at ``start``."""
+    return cpsat.plan_auto(problem, max_horizon=max_horizon, start=start,
                            objective=cpsat.Objective(actions=True), options=cpsat.SolverOptions(workers=workers))
 
 
@@ -49,7 +49,8 @@ def main() -> None:
                "approach": row.classification.label, "agrees": row.agrees, "median_s": round(seconds, 3)}
         if args.floor:
             problem = problem_of(config)
-            floor, result = median_time(lambda p=problem, r=row: floor_solve(p, r, args.workers, args.max_horizon),
+            start = row.length or args.max_horizon  # the answer's own horizon: the plan's length, or the bound
+            floor, result = median_time(lambda p=problem, s=start: floor_solve(p, s, args.workers, args.max_horizon),
                                         args.repeats)
             out |= {"floor_s": round(floor, 3), "floor_length": result.plan.length if result.plan else None}
         rows.append(out | {"peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)})
