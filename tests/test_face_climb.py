@@ -5,11 +5,11 @@ from __future__ import annotations
 
 from collections import Counter
 
-import mujoco
 import pytest
 
 from cpqplan.domains.face_climb import Verdict, face_climb, face_stance, first_block
-from cpqplan.robot import Command, Drive, Pose, RobotParams, build_world, observe
+from cpqplan.robot import RobotParams
+from cpqplan.robot.scripted import face_climb_run
 
 ROBOT = RobotParams(h_step=0.35)
 
@@ -37,28 +37,10 @@ def test_flippers_tucked_back_let_the_end_slide_up_within_the_servos_torque() ->
     assert face_stance(ROBOT, -160.0, 60.0) is None
 
 
-def _face_climb_in_simulation(theta_f: float, seconds: float = 30.0) -> tuple[float, bool]:
-    """Facing away with the end 3 cm from the face: fold the flippers to theta_f at a standstill, then reverse
-    at 5 cm/s holding them. Returns the end's highest point (cm) and whether it got onto the top."""
-    world = build_world(ROBOT, Pose(x=ROBOT.x_step - ROBOT.b_length - 0.03, hd=180.0, theta_f=0.0))
-    model, data, drive = world.model, world.data(), Drive(world)
-    angle, highest = 0.0, 0.0
-    while data.time < seconds:
-        angle = max(theta_f, angle - 20.0 * model.opt.timestep)
-        folding = angle > theta_f or data.time < abs(theta_f) / 20.0 + 1.0
-        drive.apply(data, Command.drive(0.0 if folding else -5.0, flipper=angle))
-        mujoco.mj_step(model, data)
-        o = observe(model, data, ROBOT)
-        highest = max(highest, o["pos_by"])
-        if o["pos_by"] > 100 * ROBOT.h_step - 1.0 and o["pos_bx"] > 100 * ROBOT.x_step + 2.0:
-            return highest, True
-    return highest, False
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(("theta_f", "climbs"), [(-105.0, False), (-160.0, True)])
 def test_the_simulated_end_climbs_the_face_only_where_the_contacts_slide(theta_f: float, climbs: bool) -> None:
-    highest, on_top = _face_climb_in_simulation(theta_f)
+    highest, on_top = face_climb_run(ROBOT, theta_f)
     assert on_top is climbs  # measured: onto the top after 21 s at -160 deg
     if not climbs:
         assert highest < 3.0  # measured 1.0 cm: the end stays on the ground, jammed against the face

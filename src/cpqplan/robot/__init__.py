@@ -2,7 +2,8 @@
 
 ``params`` (dimensions and physical constants), ``world`` (the MjSpec / MjModel), ``drive`` (track and flipper
 commands), ``observe`` (the model's quantities from the simulated state), ``scenario`` (a problem's start pose),
-``render`` (headless GIF/MP4; imported on demand).
+``render`` (headless GIF/MP4; imported on demand), ``scripted`` (open-loop stances that check the statics
+analyses; imported on demand).
 """
 
 from .drive import Command, Drive, set_tracks

@@ -1,0 +1,78 @@
+"""Approach 1's drive up the corner: can the tracks push the base up the corner until the COM passes it?
+(docs/models/negotiator-statics.md, "The drive up the corner").
+
+Front first, the rear roller stands on the ground and the base rests on the step's corner K at pitch θ. The
+tracks' belts slide over both contacts, so each pushes the robot with its full traction: μN₁ forward at the
+ground, μN₂ up the base at the corner. With the rear roller's centre C at height r, K touches the belt's
+bottom line at d = (h − r (1 − cos θ)) / sin θ along the base from C. The vertical balance and the moments about
+C give the corner's normal force
+
+    N₂ = W (a cos θ − e' sin θ − μ r) / (d + μ r (1 − cos θ − μ sin θ)),
+
+with the COM a along the base from C and e' above the rollers' centre line, and the net push along the ground
+
+    μ W − N₂ (1 + μ²) sin θ.
+
+While it is positive the robot climbs on and the pitch grows. It *stalls* at the first pitch where it is not.
+It *tips* at the first pitch where the COM is over the corner (`statics`: h <= y(θ) + sin θ (a − e tan θ)).
+Whichever comes first decides: the COM gets over the corner only if it tips before it stalls. Low steps tip at
+gentle pitches, where the corner carries little. On high ones the rear roller carries more of the weight. In
+between lies a band of heights where the push runs out a degree or less before the COM gets there.
+
+Both belts are taken to slip, which holds for μ up to about 1; with more grip the static problem has other
+solutions and the formula no longer describes the robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..robot import RobotParams
+from .statics import TIP_PITCH
+
+
+@dataclass(frozen=True)
+class CornerDrive:
+    """Where, driving front first up the corner of a step, the COM passes it and where the tracks stall (deg)."""
+
+    height: float  # m
+    tip_pitch: float | None  # the first pitch with the COM over the corner (None: not below the tip-over pitch)
+    stall_pitch: float | None  # the first pitch where the push along the ground is no longer positive
+
+    @property
+    def stalls(self) -> bool:
+        """The tracks stop pushing before the COM gets over the corner."""
+        return self.stall_pitch is not None and (self.tip_pitch is None or self.stall_pitch < self.tip_pitch)
+
+
+def corner_drive(robot: RobotParams, height: float, friction: float | None = None,
+                 tip_pitch: float = TIP_PITCH) -> CornerDrive:
+    """The drive up a corner ``height`` m high, the flippers level (φ = 0, as the plans hold them above the top)."""
+    mu = robot.friction if friction is None else friction
+    pitch = np.arange(1.0, tip_pitch, 0.05)
+    th = np.radians(pitch)
+    lead, up = np.array([robot.com_offset(-p) for p in pitch]).T
+    r = robot.track_radius
+    a = robot.b_length / 2 + lead
+    d = (height - r * (1 - np.cos(th))) / np.sin(th)
+    over = height <= r * (1 - np.cos(th)) + np.sin(th) * (a - (r + up) * np.tan(th))
+    normal = (a * np.cos(th) - up * np.sin(th) - mu * r) / (d + mu * r * (1 - np.cos(th) - mu * np.sin(th)))
+    push = mu - normal * (1 + mu * mu) * np.sin(th)
+    valid = d <= robot.b_length  # the corner under the base, not beyond its front
+
+    def first(mask: np.ndarray) -> float | None:
+        hits = np.flatnonzero(mask & valid)
+        return float(pitch[hits[0]]) if hits.size else None
+
+    return CornerDrive(height, first(over), first(push <= 0))
+
+
+def stall_band(robot: RobotParams, lo: float = 0.05, hi: float | None = None, step: float = 0.005,
+               friction: float | None = None) -> tuple[float, float] | None:
+    """The lowest and highest step (m, on a ``step`` grid from ``lo`` to ``hi``, by default the flipper's reach)
+    where the tracks stall before the COM passes the corner, or None where they never do."""
+    top = robot.f_length if hi is None else hi
+    stalled = [h for h in np.arange(lo, top + step / 2, step) if corner_drive(robot, float(h), friction).stalls]
+    return (round(float(stalled[0]), 4), round(float(stalled[-1]), 4)) if stalled else None

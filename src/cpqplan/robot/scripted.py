@@ -1,0 +1,73 @@
+"""Scripted stances on the simulated robot: open-loop checks of the statics analyses, no plan and no executor.
+
+``face_climb_run`` reverses the far end into the face with the flippers folded to a fixed angle
+(`domains.face_climb`); ``corner_drive_run`` drives front first up the corner with the flippers held level
+(`domains.corner_drive`). Each reports what the analysis predicts: whether the end gets onto the top, whether
+the COM gets over the corner.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+
+from .drive import Command, Drive
+from .observe import observe
+from .params import RobotParams
+from .world import Pose, build_world
+
+FLIPPER_RATE = 20.0  # deg/s: slow enough that the servo follows under load
+SPEED = 5.0  # cm/s: the plans' track speed
+STALL_TIME = 10.0  # s without 0.5 cm of progress: stalled
+
+
+def face_climb_run(robot: RobotParams, theta_f: float, seconds: float = 30.0) -> tuple[float, bool]:
+    """Facing away with the end 3 cm from the face: fold the flippers to theta_f at a standstill, then reverse
+    at 5 cm/s holding them. Returns the end's highest point (cm) and whether it got onto the top."""
+    world = build_world(robot, Pose(x=robot.x_step - robot.b_length - 0.03, hd=180.0, theta_f=0.0))
+    model, data, drive = world.model, world.data(), Drive(world)
+    angle, highest = 0.0, 0.0
+    while data.time < seconds:
+        angle = max(theta_f, angle - FLIPPER_RATE * model.opt.timestep)
+        folding = angle > theta_f or data.time < abs(theta_f) / FLIPPER_RATE + 1.0
+        drive.apply(data, Command.drive(0.0 if folding else -SPEED, flipper=angle))
+        mujoco.mj_step(model, data)
+        o = observe(model, data, robot)
+        highest = max(highest, o["pos_by"])
+        if o["pos_by"] > 100 * robot.h_step - 1.0 and o["pos_bx"] > 100 * robot.x_step + 2.0:
+            return highest, True
+    return highest, False
+
+
+@dataclass(frozen=True)
+class CornerRun:
+    """How a scripted drive up the corner ended."""
+
+    passed: bool  # the COM got beyond the corner
+    pitch: float  # deg, the base's pitch at the end
+    com_short: float  # cm the COM stopped short of the corner (negative: beyond it)
+
+
+def corner_drive_run(robot: RobotParams, seconds: float = 60.0, raised: float = 53.0) -> CornerRun:
+    """Front first, from 60 cm before the face: drive at 5 cm/s with the flippers raised to ``raised`` deg, so
+    that they get the front onto the edge; once the axle is over the edge, hold them level (φ = 0, clear of the
+    top) and drive on until the COM is beyond the corner, or until the robot has not moved on for 10 s."""
+    world = build_world(robot, Pose(x=robot.x_step - 0.6))
+    model, data, drive = world.model, world.data(), Drive(world)
+    edge = 100 * robot.x_step
+    angle, over, best, since = 0.0, False, -1e9, 0.0
+    o = observe(model, data, robot)
+    while data.time < seconds and data.time - since < STALL_TIME:
+        over = over or o["pos_x"] > edge + 0.5
+        target = -o["theta_b"] if over else raised
+        step = 90.0 * model.opt.timestep
+        angle += max(-step, min(step, target - angle))
+        drive.apply(data, Command.drive(SPEED, flipper=angle))
+        mujoco.mj_step(model, data)
+        o = observe(model, data, robot)
+        if o["com_x"] > edge:
+            return CornerRun(True, o["theta_b"], edge - o["com_x"])
+        if o["pos_x"] > best + 0.5:
+            best, since = o["pos_x"], data.time
+    return CornerRun(False, o["theta_b"], edge - o["com_x"])
