@@ -39,9 +39,13 @@ def test_the_band_moves_with_the_centre_of_mass() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("height", "passes"), [(0.22, True), (0.25, False), (0.28, True)])
-def test_the_simulated_robot_stalls_in_the_band_and_climbs_either_side(height: float, passes: bool) -> None:
+@pytest.mark.parametrize(("height", "outcome"), [(0.22, "tipped"), (0.25, "stalled"), (0.28, "stood up")])
+def test_the_simulated_robot_tips_only_below_the_band(height: float, outcome: str) -> None:
     run = corner_drive_run(DEFAULT.with_(h_step=height))
-    assert run.passed is passes
-    if not passes:
-        assert 0 < run.com_short < 1.0  # measured 0.63 cm short, at 46 deg
+    assert run.outcome == outcome
+    assert abs(run.lead) < 1.0 if outcome != "tipped" else run.lead > 1.0  # measured 1.45, -0.18 and 0.52 cm
+
+
+def test_above_the_band_the_com_gets_less_than_a_centimetre_beyond_the_corner() -> None:
+    leads = [corner_drive(DEFAULT, h).lead for h in (0.27, 0.28, 0.29)]
+    assert all(0 < lead < 0.01 for lead in leads)  # 0.92, 0.46 and 0.04 cm: the simulated robot does not tip

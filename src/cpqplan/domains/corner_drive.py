@@ -14,7 +14,8 @@ with the COM a along the base from C and e' above the rollers' centre line, and 
     μ W − N₂ (1 + μ²) sin θ.
 
 While it is positive the robot climbs on and the pitch grows. It *stalls* at the first pitch where it is not.
-It *tips* at the first pitch where the COM is over the corner (`statics`: h <= y(θ) + sin θ (a − e tan θ)).
+It *tips* at the first pitch where the COM is over the corner: its lead beyond the corner,
+(a − d) cos θ − e sin θ with e its height above the belt's bottom line, turns positive (`statics`' condition (1)).
 Whichever comes first decides: the COM gets over the corner only if it tips before it stalls. Low steps tip at
 gentle pitches, where the corner carries little. On high ones the rear roller carries more of the weight. In
 between lies a band of heights where the push runs out a degree or less before the COM gets there.
@@ -40,6 +41,7 @@ class CornerDrive:
     height: float  # m
     tip_pitch: float | None  # the first pitch with the COM over the corner (None: not below the tip-over pitch)
     stall_pitch: float | None  # the first pitch where the push along the ground is no longer positive
+    lead: float  # m: the COM's largest lead beyond the corner before the stall (negative: it stays short)
 
     @property
     def stalls(self) -> bool:
@@ -57,16 +59,20 @@ def corner_drive(robot: RobotParams, height: float, friction: float | None = Non
     r = robot.track_radius
     a = robot.b_length / 2 + lead
     d = (height - r * (1 - np.cos(th))) / np.sin(th)
-    over = height <= r * (1 - np.cos(th)) + np.sin(th) * (a - (r + up) * np.tan(th))
+    lead = (a - d) * np.cos(th) - (r + up) * np.sin(th)  # the COM's horizontal lead beyond the corner
     normal = (a * np.cos(th) - up * np.sin(th) - mu * r) / (d + mu * r * (1 - np.cos(th) - mu * np.sin(th)))
     push = mu - normal * (1 + mu * mu) * np.sin(th)
     valid = d <= robot.b_length  # the corner under the base, not beyond its front
 
-    def first(mask: np.ndarray) -> float | None:
+    def first(mask: np.ndarray) -> int | None:
         hits = np.flatnonzero(mask & valid)
-        return float(pitch[hits[0]]) if hits.size else None
+        return int(hits[0]) if hits.size else None
 
-    return CornerDrive(height, first(over), first(push <= 0))
+    tip, stall = first(lead >= 0), first(push <= 0)
+    before = valid & (np.arange(pitch.size) < (pitch.size if stall is None else stall))
+    return CornerDrive(height, None if tip is None else float(pitch[tip]),
+                       None if stall is None else float(pitch[stall]),
+                       float(lead[before].max()) if before.any() else float(lead[valid].max()))
 
 
 def stall_band(robot: RobotParams, lo: float = 0.05, hi: float | None = None, step: float = 0.005,

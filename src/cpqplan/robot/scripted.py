@@ -3,7 +3,7 @@
 ``face_climb_run`` reverses the far end into the face with the flippers folded to a fixed angle
 (`domains.face_climb`); ``corner_drive_run`` drives front first up the corner with the flippers held level
 (`domains.corner_drive`). Each reports what the analysis predicts: whether the end gets onto the top, whether
-the COM gets over the corner.
+the robot tips over the corner or stalls before it.
 """
 
 from __future__ import annotations
@@ -42,22 +42,29 @@ def face_climb_run(robot: RobotParams, theta_f: float, seconds: float = 30.0) ->
 
 @dataclass(frozen=True)
 class CornerRun:
-    """How a scripted drive up the corner ended."""
+    """How a scripted drive up the corner ended: ``tipped`` (the robot tipped forward over the corner, onto the
+    top), ``stalled`` (the tracks ran, the robot did not move on) or ``stood up`` (the pitch reached 75 deg)."""
 
-    passed: bool  # the COM got beyond the corner
-    pitch: float  # deg, the base's pitch at the end
-    com_short: float  # cm the COM stopped short of the corner (negative: beyond it)
+    outcome: str
+    pitch: float  # deg, the steepest pitch of the climb
+    lead: float  # cm, the COM's largest lead beyond the corner (negative: it stayed short by that much)
+
+
+TIPPED_BACK = 5.0  # deg below the steepest pitch, the COM beyond the corner: the robot is tipping forward
+STOOD_UP = 75.0  # deg: the executor's tip-over pitch
 
 
 def corner_drive_run(robot: RobotParams, seconds: float = 60.0, raised: float = 53.0) -> CornerRun:
     """Front first, from 60 cm before the face: drive at 5 cm/s with the flippers raised to ``raised`` deg, so
     that they get the front onto the edge; once the axle is over the edge, hold them level (φ = 0, clear of the
-    top) and drive on until the COM is beyond the corner, or until the robot has not moved on for 10 s."""
+    top) and drive on until the robot tips forward over the corner, stands up to 75 deg, or has not moved on
+    for 10 s."""
     world = build_world(robot, Pose(x=robot.x_step - 0.6))
     model, data, drive = world.model, world.data(), Drive(world)
     edge = 100 * robot.x_step
-    angle, over, best, since = 0.0, False, -1e9, 0.0
+    angle, over, best, since, peak, lead = 0.0, False, -1e9, 0.0, 0.0, -1e9
     o = observe(model, data, robot)
+    outcome = "stalled"
     while data.time < seconds and data.time - since < STALL_TIME:
         over = over or o["pos_x"] > edge + 0.5
         target = -o["theta_b"] if over else raised
@@ -66,8 +73,13 @@ def corner_drive_run(robot: RobotParams, seconds: float = 60.0, raised: float = 
         drive.apply(data, Command.drive(SPEED, flipper=angle))
         mujoco.mj_step(model, data)
         o = observe(model, data, robot)
-        if o["com_x"] > edge:
-            return CornerRun(True, o["theta_b"], edge - o["com_x"])
+        peak, lead = max(peak, o["theta_b"]), max(lead, o["com_x"] - edge)
+        if o["com_x"] > edge and o["theta_b"] < peak - TIPPED_BACK:
+            outcome = "tipped"
+            break
+        if o["theta_b"] >= STOOD_UP:
+            outcome = "stood up"
+            break
         if o["pos_x"] > best + 0.5:
             best, since = o["pos_x"], data.time
-    return CornerRun(False, o["theta_b"], edge - o["com_x"])
+    return CornerRun(outcome, peak, lead)
