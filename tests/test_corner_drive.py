@@ -43,7 +43,10 @@ def test_the_band_moves_with_the_centre_of_mass() -> None:
 def test_the_simulated_robot_tips_only_below_the_band(height: float, outcome: str) -> None:
     run = corner_drive_run(DEFAULT.with_(h_step=height))
     assert run.outcome == outcome
-    assert abs(run.lead) < 1.0 if outcome != "tipped" else run.lead > 1.0  # measured 1.45, -0.18 and 0.52 cm
+    if outcome == "tipped":
+        assert run.lead > 1.0  # measured 1.45 cm
+    else:  # measured -0.18 and 0.52 cm: short of the corner, or too little beyond it to tip the robot
+        assert abs(run.lead) < 1.0
 
 
 def test_above_the_band_the_com_gets_less_than_a_centimetre_beyond_the_corner() -> None:
