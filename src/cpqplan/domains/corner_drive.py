@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..robot import RobotParams
-from .statics import TIP_PITCH
+from .statics import TIP_PITCH, approach1_layout
 
 
 @dataclass(frozen=True)
@@ -55,11 +55,11 @@ def corner_drive(robot: RobotParams, height: float, friction: float | None = Non
     mu = robot.friction if friction is None else friction
     pitch = np.arange(1.0, tip_pitch, 0.05)
     th = np.radians(pitch)
-    ahead, up = np.array([robot.com_offset(-p) for p in pitch]).T  # the COM re. the base centre and axle line
+    y, a, e = approach1_layout(robot, pitch)
     r = robot.track_radius
-    a = robot.b_length / 2 + ahead
-    d = (height - r * (1 - np.cos(th))) / np.sin(th)
-    lead = (a - d) * np.cos(th) - (r + up) * np.sin(th)  # the COM's horizontal lead beyond the corner
+    up = e - r  # the COM's height above the rollers' centre line
+    d = (height - y) / np.sin(th)
+    lead = (a - d) * np.cos(th) - e * np.sin(th)  # the COM's horizontal lead beyond the corner
     normal = (a * np.cos(th) - up * np.sin(th) - mu * r) / (d + mu * r * (1 - np.cos(th) - mu * np.sin(th)))
     push = mu - normal * (1 + mu * mu) * np.sin(th)
     valid = d <= robot.b_length  # the corner under the base, not beyond its front

@@ -49,12 +49,18 @@ def _best(support: np.ndarray, lever: np.ndarray, above: np.ndarray, pitch: np.n
     return Tipping(float(reach[k]), float(pitch[k]), float(lever[k]), float(above[k]))
 
 
+def approach1_layout(robot: RobotParams, pitch: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Front first, at each pitch (deg): the rear roller's lowest point ``y``, and the COM's distance ``a`` along
+    the base from it and height ``e`` above the track's bottom line, with the flippers level (φ = 0, θ_f = −θ)."""
+    ahead, up = np.array([robot.com_offset(-p) for p in pitch]).T
+    r = robot.track_radius
+    return r * (1 - np.cos(np.radians(pitch))), robot.b_length / 2 + ahead, r + up
+
+
 def approach1_tipping(robot: RobotParams, tip_pitch: float = TIP_PITCH) -> Tipping:
     """Front first: the rear roller on the ground; the flippers lie on the top (φ = 0, so θ_f = −θ)."""
     pitch = np.linspace(0.5, tip_pitch, 2000)
-    lead, up = np.array([robot.com_offset(-p) for p in pitch]).T
-    r = robot.track_radius
-    return _best(r * (1 - np.cos(np.radians(pitch))), robot.b_length / 2 + lead, r + up, pitch)
+    return _best(*approach1_layout(robot, pitch), pitch)
 
 
 def approach2_tipping(robot: RobotParams, tip_pitch: float = TIP_PITCH) -> Tipping:
