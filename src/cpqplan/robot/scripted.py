@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import mujoco
 
+from ..domains.statics import TIP_PITCH
 from .drive import Command, Drive
 from .observe import observe
 from .params import RobotParams
@@ -51,7 +52,6 @@ class CornerRun:
 
 
 TIPPED_BACK = 5.0  # deg below the steepest pitch, the COM beyond the corner: the robot is tipping forward
-STOOD_UP = 75.0  # deg: the executor's tip-over pitch
 
 
 def corner_drive_run(robot: RobotParams, seconds: float = 60.0, raised: float = 53.0) -> CornerRun:
@@ -77,7 +77,7 @@ def corner_drive_run(robot: RobotParams, seconds: float = 60.0, raised: float = 
         if o["com_x"] > edge and o["theta_b"] < peak - TIPPED_BACK:
             outcome = "tipped"
             break
-        if o["theta_b"] >= STOOD_UP:
+        if o["theta_b"] >= TIP_PITCH:
             outcome = "stood up"
             break
         if o["pos_x"] > best + 0.5:
