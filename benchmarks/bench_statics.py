@@ -3,10 +3,11 @@
 For each step height (forward start; "qual" is the qualitative-only row): both models' answers and the
 median wall time of ``--repeats`` CP-SAT runs (one worker, shortest plan then fewest actions, as
 ``cpqplan experiment agreement``), and their ratio. The target is under 2x slower. ``--statics-model
-negotiator_face`` times the face-climb sibling instead.
+negotiator_face`` times the face-climb sibling instead; a YAML path times a variant (one that ``extends``
+a shipped model with a rule left out, say, to see what the rule costs).
 
     python benchmarks/bench_statics.py [--heights qual,10,20,30,40,50,100] [--repeats 3]
-        [--statics-model negotiator_statics|negotiator_face] [--json out.json]
+        [--statics-model negotiator_statics|negotiator_face|VARIANT.yaml] [--json out.json]
 """
 
 from __future__ import annotations
@@ -19,12 +20,12 @@ from timing import median_time, report  # benchmarks/timing.py (the script folde
 import cpqplan
 from cpqplan.domains.negotiator import classify
 from cpqplan.engines.explicit.planner import PlanResult
-from cpqplan.shipped import STATICS_MODELS
+from cpqplan.shipped import resolve_model
 
 
 def run(model: str, height: str) -> PlanResult:
     overrides = {} if height == "qual" else {"h_step": f"{height} cm"}
-    problem = cpqplan.load_problem(cpqplan.shipped_model(model), "forward", overrides=overrides,
+    problem = cpqplan.load_problem(resolve_model(model)[0], "forward", overrides=overrides,
                                    quantitative=height != "qual")
     return cpqplan.solve(problem, workers=1, min_actions=True, max_horizon=40)
 
@@ -33,7 +34,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--heights", default="qual,10,20,30,40,50,100")
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--statics-model", default="negotiator_statics", choices=STATICS_MODELS)
+    parser.add_argument("--statics-model", default="negotiator_statics",
+                        help="a shipped model's name or a model file (default: negotiator_statics)")
     parser.add_argument("--json", dest="json_out", help="write the rows as JSON here")
     args = parser.parse_args()
     rows = []
