@@ -20,7 +20,7 @@ FACE = cpqplan.shipped_model("negotiator_face")
 @pytest.mark.parametrize(("robot", "height", "window"), [
     (0, 35, (-179.0, -160.0)),  # the default robot: at -155 deg it stands up off the face (a wheelie)
     (1, 35, (-179.0, -170.0)),  # 45 cm flippers: wheelies from -165 deg
-    (3, 35, (-175.0, -115.0)),  # COM 5 cm back: at -179 deg the end stalls, from -110 deg it jams
+    (3, 35, (-175.0, -165.0)),  # COM 5 cm back: at -179 deg the end stalls, from -160 deg the servo yields
 ])
 def test_the_window_comes_from_the_robot_and_the_step(robot: int, height: float, window: tuple[float, float]) -> None:
     variant = E.ROBOTS[robot]
@@ -37,9 +37,10 @@ def test_the_end_reaches_the_top_where_the_contacts_slide_and_stops_where_they_j
     assert reach(robot, -155.0) < robot.h_step  # a wheelie: the end rises away from the face
     assert reach(robot, -170.0) == robot.h_step
     assert fold_window(robot).overrides() == {"fold_from": "179 deg", "fold_to": "160 deg"}  # the model's defaults
-    back = com_shifted(robot, -0.05)  # the COM 5 cm back needs more than the servo's torque here: it yields
+    back = com_shifted(robot, -0.05)  # the COM 5 cm back: from -160 deg the tips need more than the servo's torque
     assert first_block(face_climb(back, -140.0, back.h_step), back.flipper_torque).blocked_by(80.0) == "torque"
-    assert reach(back, -140.0) == back.h_step
+    assert reach(back, -165.0) == back.h_step
+    assert reach(back, -160.0) < 0.15 and reach(back, -140.0) < 0.06  # the servo yields there, and the front sinks
 
 
 def test_agreement_compares_either_statics_aware_model_and_refuses_another() -> None:
@@ -67,3 +68,18 @@ def test_the_face_climb_rules_out_approach_2_at_35_cm_where_the_statics_aware_mo
     statics = plan_climb("35 cm", start="forward_approach2", model=cpqplan.shipped_model("negotiator_statics"),
                          refine_plan=False)
     assert statics.approach.startswith("Approach 2") and cpqplan.validate_plan(statics.problem, statics.plan).valid
+
+
+@pytest.mark.slow
+def test_the_servo_torque_narrows_the_window_and_rules_out_approach_2_with_the_com_back() -> None:
+    """With the COM 5 cm back the tips need more than the servo's torque from -160 deg on. Counting the
+    window up to -115 deg, as if the servo held there, the model plans Approach 2 at 25 cm; in simulation the
+    servo yields and the front sinks to the ground. Within the torque (-175 to -165 deg) it plans nothing, as
+    the envelope finds."""
+    robot = E.ROBOTS[3]
+    overrides = robot.plan_overrides(FACE, 25)
+    assert (overrides["fold_from"], overrides["fold_to"]) == ("175 deg", "165 deg")
+    within = plan_climb("25 cm", model=FACE, overrides=overrides, refine_plan=False)
+    assert within.plan is None and within.status is cpqplan.Status.UNSOLVABLE_INCOMPLETELY
+    held = plan_climb("25 cm", model=FACE, overrides={**overrides, "fold_to": "115 deg"}, refine_plan=False)
+    assert held.approach.startswith("Approach 2") and cpqplan.validate_plan(held.problem, held.plan).valid

@@ -162,9 +162,10 @@ class FoldWindow:
 def reach(robot: RobotParams, theta_f: float) -> float:
     """How high (m) the far end slides up the face with the flippers at ``theta_f``: the step's height if it
     gets onto the top, else the end's height at the first stance that does not climb (it jams, stalls, or
-    tips the robot up off the face). The servo's torque does not stop it: where the tips need more, the
-    servo yields and the flippers fold further back, towards the angles that need less."""
-    stop = first_block(face_climb(robot, theta_f, robot.h_step), torque_limit=math.inf)
+    tips the robot up off the face), or where the tips need more than the servo's torque. There the servo
+    yields, the flippers fold further back and the front sinks, which a plan holding the angle does not
+    expect (docs/models/negotiator-statics.md, "The servo's torque in the window")."""
+    stop = first_block(face_climb(robot, theta_f, robot.h_step), torque_limit=robot.flipper_torque)
     return robot.h_step if stop is None else stop.end_height
 
 
