@@ -21,6 +21,7 @@ from .world import Pose, build_world
 FLIPPER_RATE = 20.0  # deg/s: slow enough that the servo follows under load
 SPEED = 5.0  # cm/s: the plans' track speed
 STALL_TIME = 10.0  # s without 0.5 cm of progress: stalled
+LEVELLING_RATE = 90.0  # deg/s: how fast the corner drive's flipper set-point follows the pitch to stay level
 
 
 def face_climb_run(robot: RobotParams, theta_f: float, seconds: float = 30.0) -> tuple[float, bool]:
@@ -65,10 +66,10 @@ def corner_drive_run(robot: RobotParams, seconds: float = 60.0, raised: float = 
     angle, over, best, since, peak, lead = 0.0, False, -1e9, 0.0, 0.0, -1e9
     o = observe(model, data, robot)
     outcome = "stalled"
+    step = LEVELLING_RATE * model.opt.timestep
     while data.time < seconds and data.time - since < STALL_TIME:
         over = over or o["pos_x"] > edge + 0.5
         target = -o["theta_b"] if over else raised
-        step = 90.0 * model.opt.timestep
         angle += max(-step, min(step, target - angle))
         drive.apply(data, Command.drive(SPEED, flipper=angle))
         mujoco.mj_step(model, data)
