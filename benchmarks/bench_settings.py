@@ -1,10 +1,11 @@
 """CP-SAT's own presolve and search settings against the engine's, on the same problems in one process.
 
 The engine turns off in-search inprocessing (clause vivification and probing), runs one presolve
-round and skips symmetry detection, and with two workers runs two complete searches (``SolverOptions``;
-docs/cpsat.md, "Solver settings"). This script times ``plan_auto`` each way, the variants in turn — the
-Negotiator's Table 2 rows (shortest plan, then fewest actions, as ``cpqplan experiment table2``) and
-tanks_N — and prints the medians and their ratios. With ``--workers 2`` it also times the engine's
+round, skips symmetry detection and the LP relaxation, and with two workers runs two complete searches
+(``SolverOptions``; docs/cpsat.md, "Solver settings"). This script times ``plan_auto`` each way, the
+variants in turn — the Negotiator's Table 2 rows (shortest plan, then fewest actions, as ``cpqplan
+experiment table2``) and tanks_N — and prints the medians and their ratios (``lp_speed_up``: the engine's
+settings with the LP relaxation on, over the engine's). With ``--workers 2`` it also times the engine's
 settings with CP-SAT's own two-worker portfolio (``pair_speed_up``: that time over the engine's).
 
     python benchmarks/bench_settings.py [--repeats 3] [--workers 1] [--quick] [--json out.json]
@@ -23,8 +24,9 @@ from cpqplan.experiments.table2 import CONFIGURATIONS
 from cpqplan.generators import tanks
 from cpqplan.shipped import shipped_model
 
-# CP-SAT's defaults for the five settings the engine changes (probing included, for the record).
-CPSAT_DEFAULTS = {"inprocessing": True, "presolve_iterations": 3, "symmetry": 2, "probing": 2, "pair": None}
+# CP-SAT's defaults for the six settings the engine changes (probing included, for the record).
+CPSAT_DEFAULTS = {"inprocessing": True, "presolve_iterations": 3, "symmetry": 2, "probing": 2, "pair": None,
+                  "linearization": 1}
 
 
 def problems(quick: bool) -> list[tuple[str, cpqplan.Problem, cpsat.Objective, int]]:
@@ -50,7 +52,7 @@ def main() -> None:
     args = parser.parse_args()
     ours = cpsat.SolverOptions(workers=args.workers)
     theirs = replace(ours, **CPSAT_DEFAULTS)
-    variants = {"cpsat_defaults": theirs, "engine": ours}
+    variants = {"cpsat_defaults": theirs, "engine": ours, "with_lp": replace(ours, linearization=1)}
     if args.workers == 2:
         variants["cpsat_pair"] = replace(ours, pair=None)
     rows = []
@@ -63,6 +65,7 @@ def main() -> None:
                "length": r_engine.plan.length if r_engine.plan else None, "same_length": len(lengths) == 1}
         row.update({f"{name}_s": round(seconds, 3) for name, (seconds, _) in timed.items()})
         row["speed_up"] = round(timed["cpsat_defaults"][0] / t_engine, 2)
+        row["lp_speed_up"] = round(timed["with_lp"][0] / t_engine, 2)
         if "cpsat_pair" in timed:
             row["pair_speed_up"] = round(timed["cpsat_pair"][0] / t_engine, 2)
         rows.append(row)

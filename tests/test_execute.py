@@ -11,6 +11,7 @@ import pytest
 
 import cpqplan
 from cpqplan.domains.negotiator import classify
+from cpqplan.engines import cpsat
 from cpqplan.execute import Abstraction, derive_policy, execute, magnitude_index, timed_segments
 from cpqplan.execute.abstraction import RateEstimator, direction, numeric_landmarks
 from cpqplan.execute.executor import _anticipated_flipper
@@ -264,12 +265,12 @@ def test_reverse_start_turns_in_place_then_climbs():
     assert not target_met(heading[-1], 1) and target_met(heading[-1], 0)  # at 10 deg it is not over; at fwd it is
 
 
-# Measured (docs/execution.md): the fall-prevention plan sets the front down at < 0.35 m/s. The qualitative-only
-# plan the pipelines pick (fewest actions, then the gentlest set-points) drops the front onto the top at 0.72 m/s;
-# its equally short rivals (other seeds, without the gentle tie-break) get over the edge as hard, or ask for poses
-# the numbers rule out and time out.
+# Measured (docs/execution.md, "Qualitative-only plans"): the fall-prevention plan sets the front down at < 0.35
+# m/s. The equally short qualitative-only plans fail: one drives over the edge with the flippers up and drops the
+# front onto the top at 0.73 m/s, the others ask for poses the numbers rule out and time out. Which of them CP-SAT
+# returns is its tie-break; with one worker the seed does not change it, the LP relaxation and the gentle term do.
 IMPACT_MARGIN = 0.4  # m/s
-SEEDS = range(6)
+SAMPLES = [cpsat.SolverOptions(workers=1, linearization=lp) for lp in (0, 1)]
 
 
 @pytest.mark.slow
@@ -278,19 +279,18 @@ def test_qualitative_only_plans_land_harder_than_fall_prevention(plans, rollouts
     assert classify(plans["f20"][1]).fall_prevention
     assert quant.success and quant.peak_impact < IMPACT_MARGIN
     problem = plans["q20"][0]
-    impacts, soft_climbs = [], 0
-    for seed in SEEDS:
-        plan = cpqplan.solve(problem, engine="cpsat", workers=1, seed=seed, min_actions=True, max_horizon=40).plan
-        assert not classify(plan).fall_prevention
-        r = execute(plan, problem, max_time=90.0)
-        impacts.append(round(r.peak_impact, 2))
-        soft_climbs += r.success and r.peak_impact < quant.peak_impact + IMPACT_MARGIN
-        print(f"seed {seed}: {r.reason}, peak landing impact {r.peak_impact:.2f} m/s")
-    print("fall prevention:", round(quant.peak_impact, 2), "qualitative-only:", impacts)
-    assert soft_climbs == 0  # no qualitative-only plan climbs as softly
-    gentle = rollouts["q20"]
-    assert not classify(plans["q20"][1]).fall_prevention
-    assert not gentle.success and gentle.peak_impact > quant.peak_impact + IMPACT_MARGIN, gentle.reason
+    outcomes = []
+    for options in SAMPLES:
+        for gentle in (False, True):
+            plan = cpsat.plan_auto(problem, max_horizon=40, objective=cpsat.Objective(actions=True, gentle=gentle),
+                                   options=options).plan
+            assert not classify(plan).fall_prevention and plan.length == 10
+            outcomes.append(execute(plan, problem, max_time=90.0))
+    print([(r.reason, round(r.peak_impact, 2)) for r in outcomes])
+    # none climbs as softly, and one that gets over the edge lands at least the margin harder
+    assert not any(r.success and r.peak_impact < quant.peak_impact + IMPACT_MARGIN for r in outcomes)
+    assert any(r.peak_impact > quant.peak_impact + IMPACT_MARGIN for r in outcomes)
+    assert not rollouts["q20"].success  # the pipelines' own pick
 
 
 @pytest.mark.slow

@@ -46,6 +46,9 @@ class SolverOptions:
     # leave these models as small, in a fraction of the presolve's time.
     presolve_iterations: int = 1
     symmetry: int = 0
+    # CP-SAT's LP relaxation (linearization level, its default 1). Off: the Negotiator's climbs, whose
+    # objective adds the controls' travel, plan 1.2-1.7x faster without it: docs/cpsat.md, "Solver settings".
+    linearization: int = 0
     # The complete searches of a two-worker solve. CP-SAT's own two-worker portfolio runs one and
     # shares the other worker among local search and LNS, which help little where most of a solve is
     # proving that no shorter plan exists: docs/cpsat.md, "Solver settings". None: CP-SAT's portfolio.
@@ -60,6 +63,7 @@ def _solver(opts: SolverOptions, remaining: float | None) -> cp_model.CpSolver:
     solver.parameters.use_sat_inprocessing = opts.inprocessing
     solver.parameters.max_presolve_iterations = opts.presolve_iterations
     solver.parameters.symmetry_level = opts.symmetry
+    solver.parameters.linearization_level = opts.linearization
     if opts.workers == 1:
         solver.parameters.search_branching = cp_model.AUTOMATIC_SEARCH
     if opts.workers == 2 and opts.pair is not None:
