@@ -46,8 +46,9 @@ class SolverOptions:
     # leave these models as small, in a fraction of the presolve's time.
     presolve_iterations: int = 1
     symmetry: int = 0
-    # CP-SAT's LP relaxation (linearization level, its default 1). Off: the Negotiator's climbs, whose
-    # objective adds the controls' travel, plan 1.2-1.7x faster without it: docs/cpsat.md, "Solver settings".
+    # CP-SAT's LP relaxation (linearization level, its default 1). Off: the Negotiator's climbs spend their
+    # time proving that no shorter plan exists, and plan a little faster without it (Table 2 is unchanged):
+    # docs/cpsat.md, "Solver settings".
     linearization: int = 0
     # The complete searches of a two-worker solve. CP-SAT's own two-worker portfolio runs one and
     # shares the other worker among local search and LNS, which help little where most of a solve is
