@@ -265,7 +265,7 @@ def test_reverse_start_turns_in_place_then_climbs():
     assert not target_met(heading[-1], 1) and target_met(heading[-1], 0)  # at 10 deg it is not over; at fwd it is
 
 
-# Measured (docs/execution.md, "Qualitative-only plans"): the fall-prevention plan sets the front down at < 0.35
+# Measured (docs/execution.md, "Measured"): the fall-prevention plan sets the front down at < 0.35
 # m/s. The equally short qualitative-only plans fail: one drives over the edge with the flippers up and drops the
 # front onto the top at 0.73 m/s, the others ask for poses the numbers rule out and time out. Which of them CP-SAT
 # returns is its tie-break; with one worker the seed does not change it, the LP relaxation and the gentle term do.
