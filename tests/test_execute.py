@@ -270,7 +270,8 @@ def test_reverse_start_turns_in_place_then_climbs():
 # front onto the top at 0.73 m/s, the others ask for poses the numbers rule out and time out. Which of them CP-SAT
 # returns is its tie-break; with one worker the seed does not change it, the LP relaxation and the gentle term do.
 IMPACT_MARGIN = 0.4  # m/s
-SAMPLES = [cpsat.SolverOptions(workers=1, linearization=lp) for lp in (0, 1)]
+# (LP level, gentle) of the other three samples; the fourth, LP off and gentle, is the pipelines' pick (``plans``)
+RIVALS = [(0, False), (1, False), (1, True)]
 
 
 @pytest.mark.slow
@@ -278,19 +279,17 @@ def test_qualitative_only_plans_land_harder_than_fall_prevention(plans, rollouts
     quant = rollouts["f20"]
     assert classify(plans["f20"][1]).fall_prevention
     assert quant.success and quant.peak_impact < IMPACT_MARGIN
-    problem = plans["q20"][0]
-    outcomes = []
-    for options in SAMPLES:
-        for gentle in (False, True):
-            plan = cpsat.plan_auto(problem, max_horizon=40, objective=cpsat.Objective(actions=True, gentle=gentle),
-                                   options=options).plan
-            assert not classify(plan).fall_prevention and plan.length == 10
-            outcomes.append(execute(plan, problem, max_time=90.0))
+    problem, pick = plans["q20"]
+    samples = [pick] + [cpsat.plan_auto(problem, max_horizon=40, objective=cpsat.Objective(actions=True, gentle=gentle),
+                                        options=cpsat.SolverOptions(workers=1, linearization=lp)).plan
+                        for lp, gentle in RIVALS]
+    assert all(not classify(plan).fall_prevention and plan.length == 10 for plan in samples)
+    outcomes = [rollouts["q20"]] + [execute(plan, problem, max_time=90.0) for plan in samples[1:]]
     print([(r.reason, round(r.peak_impact, 2)) for r in outcomes])
     # none climbs as softly, and one that gets over the edge lands at least the margin harder
     assert not any(r.success and r.peak_impact < quant.peak_impact + IMPACT_MARGIN for r in outcomes)
     assert any(r.peak_impact > quant.peak_impact + IMPACT_MARGIN for r in outcomes)
-    assert not rollouts["q20"].success  # the pipelines' own pick
+    assert not outcomes[0].success  # the pipelines' own pick
 
 
 @pytest.mark.slow
