@@ -571,14 +571,16 @@ def test_quantitative_cpsat_plans_validate_and_are_never_shorter(spec):
 
 @settings(max_examples=int(50 * SCALE), **SETTINGS)
 @given(spec=st.booleans().flatmap(cases), growth=st.sampled_from(["linear", "geometric"]),
-       semantics=st.sampled_from(["bratko", "kuipers"]))
-def test_plan_auto_finds_the_breadth_first_length(spec, growth, semantics):
+       semantics=st.sampled_from(["bratko", "kuipers"]), transitions=st.sampled_from(["clauses", "table"]))
+def test_plan_auto_finds_the_breadth_first_length(spec, growth, semantics, transitions):
+    """Either transition encoding (the default support clauses, or allowed-pairs tables) finds BFS's length."""
     spec = with_options(spec, semantics=semantics, quantitative=False)
     note(cpqplan.dump_yaml(spec))
     problem, horizon = build(spec)
     bfs = explicit(problem, horizon)
     try:
-        auto = cpsat.plan_auto(problem, max_horizon=horizon, growth=growth, options=CPSAT)
+        auto = cpsat.plan_auto(problem, max_horizon=horizon, growth=growth,
+                               options=dataclasses.replace(CPSAT, transitions=transitions))
     except cpqplan.ProblemError as exc:
         auto = exc
     assert failed(auto) == failed(bfs), f"{show(problem, bfs)}\n{show(problem, auto)}"

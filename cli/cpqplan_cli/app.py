@@ -200,7 +200,8 @@ def plan_cmd(
     count: Annotated[bool, typer.Option("--count", help="cpsat: count the plans of the minimal length.")] = False,
     workers: Annotated[int | None, typer.Option(min=1, help="cpsat worker threads (default: all cores).")] = None,
     seed: Annotated[int, typer.Option(help="cpsat random seed (reproducible with --workers 1).")] = 0,
-    transitions: Annotated[str, typer.Option(help="cpsat transition encoding: table or clauses.")] = "table",
+    transitions: Annotated[str | None, typer.Option(
+        help="cpsat transition encoding: clauses (default) or table.")] = None,
     timeout: Annotated[float | None, typer.Option(min=0, help="Seconds before giving up (status TIMEOUT).")] = None,
     max_expansions: Annotated[int | None, typer.Option(min=1, help="astar/bfs expansion budget.")] = None,
     max_memory: Annotated[float | None, typer.Option(
@@ -219,8 +220,9 @@ def plan_cmd(
 
     if growth not in ("geometric", "linear"):
         raise typer.BadParameter(f"{growth!r}: use geometric or linear", param_hint="--growth")
-    if transitions not in ("table", "clauses"):
-        raise typer.BadParameter(f"{transitions!r}: use table or clauses", param_hint="--transitions")
+    if transitions not in (None, "table", "clauses"):
+        raise typer.BadParameter(f"{transitions!r}: use clauses or table", param_hint="--transitions")
+    encoding = {"transitions": transitions} if transitions else {}  # else the engine's default
     bound = _horizon(horizon)
     if (enumerate_all or count or closest or qmd != QmdChoice.none or min_actions or gentle) \
             and engine != EngineChoice.cpsat:
@@ -241,7 +243,7 @@ def plan_cmd(
                        heuristic=(heuristic or HeuristicChoice.max).value, qmd=qmd.value, min_actions=min_actions,
                        gentle=gentle, closest=closest, workers=workers, seed=seed, timeout=timeout,
                        max_expansions=max_expansions, max_memory_mb=max_memory, verbose=verbose,
-                       transitions=transitions)
+                       **encoding)
         verdict = None
         if validate and result.plan is not None:  # a closest approach is checked as a trajectory
             verdict = validate_plan(prob, result.plan, reach_goal=not result.stats.get("closest_approach", False))
@@ -249,7 +251,7 @@ def plan_cmd(
         if (enumerate_all or count) and result.plan is not None:
             left = None if timeout is None else max(timeout - result.stats.get("seconds", 0.0), 0.001)
             number, plans, complete = cpsat.count_plans(prob, result.plan.length, collect=enumerate_all,
-                                                        options=cpsat.SolverOptions(timeout=left))
+                                                        options=cpsat.SolverOptions(timeout=left, **encoding))
             result.stats["plans_of_minimal_length"] = number
             result.stats["plans_counted_in_full"] = complete
     except typer.BadParameter:

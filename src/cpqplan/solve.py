@@ -18,7 +18,7 @@ from .model.problem import Problem
 Engine = Literal["cpsat", "astar", "bfs"]
 CHOICES: dict[str, tuple[str, ...]] = {"engine": get_args(Engine), "growth": ("linear", "geometric"),
                                        "heuristic": ("max", "total", "zero"), "qmd": ("none", "max", "total"),
-                                       "transitions": ("table", "clauses")}
+                                       "transitions": get_args(cpsat.TransitionEncoding)}
 
 
 def check_arguments(problem: Any, horizon: Any, workers: Any, max_horizon: Any = 0, **choices: str) -> None:
@@ -43,7 +43,7 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
           gentle: bool = False,
           closest: bool = False, workers: int | None = None, seed: int = 0, timeout: float | None = None,
           max_expansions: int | None = None, max_memory_mb: float | None = None, verbose: bool = False,
-          transitions: Literal["table", "clauses"] = "table") -> PlanResult:
+          transitions: cpsat.TransitionEncoding = cpsat.DEFAULT_TRANSITIONS) -> PlanResult:
     """Plan with the chosen engine. ``horizon`` None means the problem's own, else ``auto``; an argument
     it cannot take raises ArgumentError (a ValueError)."""
     check_arguments(problem, horizon, workers, max_horizon, engine=engine, growth=growth, heuristic=heuristic,

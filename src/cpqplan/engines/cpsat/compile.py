@@ -25,6 +25,9 @@ from .encoding import DEC, INC, Encoding, ValueTest
 from .reach import Reachability
 
 TransitionEncoding = Literal["table", "clauses"]
+# Support clauses (a value at t implies one of its successors at t+1) rather than allowed-pairs tables: on
+# the Negotiator's long horizons they plan 1.1-1.9x faster, on tanks_N 1.1-1.3x slower (docs/cpsat.md, "Measured").
+DEFAULT_TRANSITIONS: TransitionEncoding = "clauses"
 DEFAULT_CAP = 10**6  # witness bound in grid units where no landmark value bounds a quantity
 
 
@@ -42,7 +45,7 @@ class Compilation:
     """The CP-SAT model for one problem and horizon, with handles to read a plan back."""
 
     def __init__(self, problem: Problem, horizon: int, *, encoding: Encoding | None = None,
-                 transitions: TransitionEncoding = "table", closest: bool = False,
+                 transitions: TransitionEncoding = DEFAULT_TRANSITIONS, closest: bool = False,
                  reach: Reachability | None = None) -> None:
         self.problem = problem
         self.compiled = problem.model

@@ -22,7 +22,7 @@ from ...plan import Plan
 from ...status import Status
 from ..explicit.planner import PlanResult
 from ..explicit.states import StateSpace
-from .compile import Compilation, Objective, TransitionEncoding
+from .compile import DEFAULT_TRANSITIONS, Compilation, Objective, TransitionEncoding
 from .encoding import Encoding
 from .reach import Reachability
 
@@ -35,7 +35,7 @@ class SolverOptions:
     timeout: float | None = None
     seed: int = 0
     verbose: bool = False
-    transitions: TransitionEncoding = "table"
+    transitions: TransitionEncoding = DEFAULT_TRANSITIONS
     # CP-SAT's presolve probing level (its own default is 2). Probing the one-hot and table literals
     # of a long horizon costs more than it saves: docs/cpsat.md, "Solver settings".
     probing: int = 0
