@@ -173,3 +173,11 @@ def test_plan_count_and_all(tmp_path):
     data = json.loads(result.output)
     assert data["stats"]["plans_of_minimal_length"] == 2 and len(data["all_plans"]) == 2
     assert run("plan", "two_tanks", "--count", "--engine", "astar").exit_code == 2
+
+
+def test_plan_takes_either_transition_encoding():
+    """--transitions table and the default (support clauses) count the same plans; another name is a usage error."""
+    counts = {enc: json.loads(run("plan", "two_tanks", "--count", "--json", *flag).output)["stats"]
+              for enc, flag in (("clauses", []), ("table", ["--transitions", "table"]))}
+    assert {enc: c["plans_of_minimal_length"] for enc, c in counts.items()} == {"clauses": 2, "table": 2}
+    assert run("plan", "two_tanks", "--transitions", "tables").exit_code == 2
