@@ -25,8 +25,9 @@ from .encoding import DEC, INC, Encoding, ValueTest
 from .reach import Reachability
 
 TransitionEncoding = Literal["table", "clauses"]
-# Support clauses (a value at t implies one of its successors at t+1) rather than allowed-pairs tables: on
-# the Negotiator's long horizons they plan 1.1-1.9x faster, on tanks_N 1.1-1.3x slower (docs/cpsat.md, "Measured").
+# Support clauses (a value at t implies one of its successors at t+1) rather than allowed-pairs tables: the
+# Negotiator's solves mostly run 1.1-1.6x faster (its face-climb rows up to 4x), tanks_N's about 1.15x slower
+# (docs/cpsat.md, "Measured").
 DEFAULT_TRANSITIONS: TransitionEncoding = "clauses"
 DEFAULT_CAP = 10**6  # witness bound in grid units where no landmark value bounds a quantity
 
