@@ -266,9 +266,10 @@ def test_reverse_start_turns_in_place_then_climbs():
 
 
 # Measured (docs/execution.md, "Measured"): the fall-prevention plan sets the front down at < 0.35
-# m/s. The equally short qualitative-only plans fail: one drives over the edge with the flippers up and drops the
-# front onto the top at 0.73 m/s, the others ask for poses the numbers rule out and time out. Which of them CP-SAT
-# returns is its tie-break; with one worker the seed does not change it, the LP relaxation and the gentle term do.
+# m/s. The equally short qualitative-only plans fail: those that drive over the edge with the flippers up drop the
+# front onto the top at 0.73-0.76 m/s, the others ask for poses the numbers rule out and time out. Which of them
+# CP-SAT returns is its tie-break; with one worker the seed does not change it, the LP relaxation, the gentle term
+# and the transition encoding do.
 IMPACT_MARGIN = 0.4  # m/s
 # (LP level, gentle) of the other three samples; the fourth, LP off and gentle, is the pipelines' pick (``plans``)
 RIVALS = [(0, False), (1, False), (1, True)]
