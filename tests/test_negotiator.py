@@ -52,7 +52,10 @@ def test_classify_reads_variants_and_refuses_other_models(tmp_path):
     variant.write_text(f"extends: {cpqplan.shipped_model('negotiator_step')}\nname: my_negotiator\n"
                        "quantities:\n  payload: {landmarks: [zero: 0, full: 5, inf], unit: kg}\n")
     problem = cpqplan.load_problem(variant, "forward", quantitative=False)
-    assert classify(cpqplan.solve(problem, workers=2, max_horizon=20).plan).label == "Approach 1"
+    # one worker and fewest actions, as Table 2's qualitative row: two workers' portfolio may return either of
+    # the equally short plans, with or without fall prevention
+    plan = cpqplan.solve(problem, workers=1, min_actions=True, max_horizon=20).plan
+    assert classify(plan).label == "Approach 1"
 
 
 @pytest.mark.slow
