@@ -5,7 +5,8 @@ round, skips symmetry detection and the LP relaxation, and with two workers runs
 (``SolverOptions``; docs/cpsat.md, "Solver settings"). This script times ``plan_auto`` each way, the
 variants in turn — the Negotiator's Table 2 rows (shortest plan, then fewest actions, as ``cpqplan
 experiment table2``) and tanks_N — and prints the medians and their ratios (``lp_speed_up``: the engine's
-settings with the LP relaxation on, over the engine's; ``table_speed_up``: the engine's settings with the
+settings with the LP relaxation on, over the engine's; ``probing_speed_up``: the engine's settings with
+presolve probing at CP-SAT's level 2, over the engine's; ``table_speed_up``: the engine's settings with the
 transitions as allowed-pairs tables instead of support clauses, over the engine's). With ``--workers 2`` it
 also times the engine's settings with CP-SAT's own two-worker portfolio (``pair_speed_up``: that time over
 the engine's).
@@ -55,6 +56,7 @@ def main() -> None:
     ours = cpsat.SolverOptions(workers=args.workers)
     theirs = replace(ours, **CPSAT_DEFAULTS)
     variants = {"cpsat_defaults": theirs, "engine": ours, "with_lp": replace(ours, linearization=1),
+                "with_probing": replace(ours, probing=2),
                 "tables": replace(ours, transitions="table")}
     if args.workers == 2:
         variants["cpsat_pair"] = replace(ours, pair=None)
@@ -69,6 +71,7 @@ def main() -> None:
         row.update({f"{name}_s": round(seconds, 3) for name, (seconds, _) in timed.items()})
         row["speed_up"] = round(timed["cpsat_defaults"][0] / t_engine, 2)
         row["lp_speed_up"] = round(timed["with_lp"][0] / t_engine, 2)
+        row["probing_speed_up"] = round(timed["with_probing"][0] / t_engine, 2)
         row["table_speed_up"] = round(timed["tables"][0] / t_engine, 2)
         if "cpsat_pair" in timed:
             row["pair_speed_up"] = round(timed["cpsat_pair"][0] / t_engine, 2)
