@@ -36,8 +36,9 @@ class SolverOptions:
     seed: int = 0
     verbose: bool = False
     transitions: TransitionEncoding = DEFAULT_TRANSITIONS
-    # CP-SAT's presolve probing level (its own default is 2). Probing the one-hot and table literals
-    # of a long horizon costs more than it saves: docs/cpsat.md, "Solver settings".
+    # CP-SAT's presolve probing level (its own default is 2). Probing the one-hot literals of a long
+    # horizon costs more than it saves, with the transitions as tables or as clauses: docs/cpsat.md,
+    # "Solver settings".
     probing: int = 0
     # CP-SAT's in-search clause vivification and probing (on by default). On the Negotiator's long
     # horizons it spent most of each solve re-probing at the root: docs/cpsat.md, "Solver settings".
