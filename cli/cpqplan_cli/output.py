@@ -4,6 +4,10 @@ A path that cannot be written is a bad command-line value (exit 2) when it can b
 folder where a file is wanted, a file where a folder is wanted, a parent that is a file or not
 writable. What only shows when writing (a full disk, a read-only file system) is an OutputError (exit 8),
 and the temporary file is removed (`cpqplan.writing`), so no partial output is left either way.
+
+The checks follow `cpqplan.writing`'s policy: a symlink is written through, so its target's folder is
+checked; a device or FIFO (``/dev/stdout``, ``/dev/full``) is written through without a temporary file
+beside it, so its folder need not be writable.
 """
 
 from __future__ import annotations
@@ -32,7 +36,9 @@ def output_file(path: Path | None) -> Path | None:
         return None
     if path.is_dir():
         raise typer.BadParameter(f"{path} is a folder: give a file name")
-    why = _blocked(path.parent)
+    if path.exists() and not path.is_file():
+        return path
+    why = _blocked(Path(os.path.realpath(path)).parent)
     if why:
         raise typer.BadParameter(f"cannot write {path}: {why}")
     return path
