@@ -30,11 +30,14 @@ def text(result) -> str:
     return " ".join(result.output.translate({ord(c): " " for c in "│╭╮╰╯─"}).split())
 
 
-def test_a_plan_file_records_the_set_parameters_so_validate_accepts_it(tmp_path):
+def test_a_plan_file_records_the_set_parameters_and_validate_judges_by_the_problem_given(tmp_path):
     out = tmp_path / "plan.json"
     assert run("plan", "bathtub", "-s", "fill_to_top", "--set", "tub_height=40cm", "-o", str(out)).exit_code == 0
     assert json.loads(out.read_text())["set"] == {"tub_height": "40cm"}
-    assert run("validate", "bathtub", str(out)).exit_code == 0
+    assert run("validate", "bathtub", str(out), "-s", "fill_to_top", "--set", "tub_height=0.4m").exit_code == 0
+    other = run("validate", "bathtub", str(out), "-s", "fill_to_top")  # the default tub is 50 cm
+    assert other.exit_code == 6
+    assert "INVALID (header): set: the plan was made with tub_height = 40.0 centimeter" in text(other)
     mask = os.umask(0)
     os.umask(mask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~mask
@@ -105,14 +108,14 @@ def test_problem_file_errors_name_the_problem_file(tmp_path, stuck_tank):
     assert result.exit_code == 4 and "give a scenario or a problem file, not both" in text(result)
 
 
-def test_a_plan_files_own_parameters_are_plan_file_errors(tmp_path):
+def test_a_plan_files_own_parameters_are_checked(tmp_path):
     data = json.loads(run("plan", "bathtub", "--json").output)
     path = tmp_path / "plan.json"
-    for bad, reason in (("x", "set: must map parameter names to values"),
-                        ({"tub_height": "abc"}, "set: its parameters do not fit bathtub")):
+    for bad, code, reason in (("x", 5, "set: must map parameter names to values"),
+                              ({"tub_height": "abc"}, 6, "set: the plan's parameters do not fit the model")):
         path.write_text(json.dumps({**data, "set": bad}))
         result = run("validate", "bathtub", str(path))
-        assert result.exit_code == 5 and reason in text(result)
+        assert result.exit_code == code and reason in text(result)
 
 
 def test_a_closest_approach_is_validated_as_a_trajectory():

@@ -49,6 +49,7 @@ from cpqplan.model.conditions import DIR_NAMES
 from cpqplan.model.spec import Options, PathConstraints, Scenario
 from cpqplan.status import Status
 from cpqplan.validate import validate_states
+from cpqplan.witness_search import add_direction_order
 
 CORPUS = Path(__file__).parent / "corpus"
 CPSAT = cpsat.SolverOptions(workers=1)
@@ -394,11 +395,21 @@ def show(problem, result) -> str:
 
 
 def check_plan(problem, result, horizon) -> None:
-    """Requirement 3: a returned plan is within the horizon and passes the validator."""
+    """Requirement 3: a returned plan is within the horizon and passes the validator. The explicit engine's
+    plans of a quantitative problem come from a relaxation (its boxes): they must pass qualitatively, and
+    exactly whenever the independent witness search finds witnesses for their states."""
     if failed(result) or result.plan is None:
         return
     assert result.plan.length <= horizon, show(problem, result)
     verdict = cpqplan.validate_plan(problem, result.plan)
+    if result.engine.startswith("explicit") and problem.quantitative and not verdict.valid:
+        assert verdict.kind == "witness", f"validator rejects {show(problem, result)}: {verdict}"
+        qualitative = cpqplan.validate_plan(dataclasses.replace(problem, quantitative=False),
+                                            dataclasses.replace(result.plan, quantitative=False))
+        assert qualitative.valid, f"validator rejects {show(problem, result)}: {qualitative}"
+        found = independent_witnesses(problem, result.plan.states)
+        assert found is None, f"the validator finds no witnesses for {show(problem, result)}, but {found} exist"
+        return
     assert verdict.valid, f"validator rejects {show(problem, result)}: {verdict}"
 
 
@@ -468,14 +479,7 @@ def independent_witnesses(problem, states) -> list[tuple[int, ...]] | None:
                 m.add(prod - wz <= ax + ay + 1)
         if prev is not None:
             for q in qs:
-                dirs = {prev[q.index][1], state[q.index][1]}
-                a, b = w[i - 1][q.index], w[i][q.index]
-                if dirs == {0}:
-                    m.add(b == a)
-                elif 1 in dirs and -1 not in dirs:
-                    m.add(b >= a)
-                elif -1 in dirs and 1 not in dirs:
-                    m.add(b <= a)
+                add_direction_order(m, w[i - 1][q.index], w[i][q.index], prev[q.index][1], state[q.index][1])
     solver = cp_model.CpSolver()
     solver.parameters.num_workers = 1
     if solver.solve(m) not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
@@ -516,7 +520,8 @@ def compare_quantitative(problem, horizon) -> int | str | None:
                                    + both)
         return "inconsistent"
     astar = explicit(problem, horizon, "astar", "max")
-    for result in (qual, bfs, astar, cp):
+    check_plan(dataclasses.replace(problem, quantitative=False), qual, horizon)
+    for result in (bfs, astar, cp):
         check_plan(problem, result, horizon)
     if cp.plan is not None:
         assert cp.plan.witnesses is not None and len(cp.plan.witnesses) == len(cp.plan.states), show(problem, cp)

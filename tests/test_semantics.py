@@ -921,9 +921,9 @@ def test_pairwise_orders_only_for_constraints_enforced_in_both_states():
     states = [((3, INC), (3, INC)), ((3, DEC), (3, DEC))]
     wrong_way = [(5, 5), (6, 4)]
     with pytest.raises(V._Broken, match="wrong order"):
-        V._witness_ok(m, states, wrong_way, [[con], [con]])
-    V._witness_ok(m, states, wrong_way, [[], [con]])
-    V._witness_ok(m, states, [(5, 5), (6, 6)], [[con], [con]])
+        V._witness_ok(m, states, wrong_way, [[con], [con]], V._resolutions(m))
+    V._witness_ok(m, states, wrong_way, [[], [con]], V._resolutions(m))
+    V._witness_ok(m, states, [(5, 5), (6, 6)], [[con], [con]], V._resolutions(m))
 
 
 def test_propagator_pairwise_monotone_rule():
@@ -947,8 +947,8 @@ def test_constant_pair_keeps_the_witness():
     assert pair_key(con) == ("C", 0)
     states = [((1, INC),), ((1, INC),)]  # outside the qualitative rules, so that only the pair orders
     with pytest.raises(V._Broken, match="witness changed"):
-        V._witness_ok(m, states, [(5,), (6,)], [[con], [con]])
-    V._witness_ok(m, states, [(5,), (6,)], [[], [con]])
+        V._witness_ok(m, states, [(5,), (6,)], [[con], [con]], V._resolutions(m))
+    V._witness_ok(m, states, [(5,), (6,)], [[], [con]], V._resolutions(m))
     assert Propagator(m).step(states[0], ((5, 7),), [con], states[1], [con]) == ((5, 7),)
     assert Propagator(m).step(states[0], ((5, 7),), [], states[1], [con]) == ((5, 99),)
 

@@ -128,7 +128,7 @@ def mutate(states: list, model, data) -> list:
 def test_validator_agrees_with_the_semantics_on_mutations(data):
     problem, states = data.draw(st.sampled_from(CORPUS))
     mutated = mutate(states, problem.model, data)
-    verdict = cpqplan.validate_plan(problem, Plan(problem.model, mutated, problem.semantics, False))
+    verdict = cpqplan.validate_plan(problem, Plan(problem.model, mutated, problem.semantics, problem.quantitative))
     assert verdict.valid == oracle(problem, mutated), verdict
 
 
@@ -137,11 +137,11 @@ def test_invalid_verdict_names_the_first_broken_rule():
     states = list(cpqplan.plan(problem).plan.states)
     broken = list(states)
     broken[1] = tuple((q, 0) if k == 0 else v for k, (q, d) in enumerate(states[1]) for v in [(q, d)])
-    verdict = cpqplan.validate_plan(problem, Plan(problem.model, broken))
+    verdict = cpqplan.validate_plan(problem, Plan(problem.model, broken, quantitative=False))
     assert not verdict.valid and verdict.kind == "constraint" and verdict.state == 1
     assert "M+(amount, level)" in verdict.message
     jump = [states[0], states[2]]
-    verdict = cpqplan.validate_plan(problem, Plan(problem.model, jump))
+    verdict = cpqplan.validate_plan(problem, Plan(problem.model, jump, quantitative=False))
     assert (verdict.kind, verdict.state) == ("transition", 1)
 
 
@@ -173,7 +173,7 @@ def test_witnesses_are_checked_with_integers():
 
 
 @pytest.mark.parametrize("text,kind", [
-    ('{"format": "cpqplan.plan", "version": 1, "states": [{"amount": "zero/up"}]}', "format"),
+    ('{"format": "cpqplan.plan", "version": 1, "model": "bathtub", "states": [{"amount": "zero/up"}]}', "header"),
 ])
 def test_malformed_plan_dicts(text, kind):
     import json

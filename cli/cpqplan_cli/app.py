@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import re
 import sys
+import time
 import traceback
 from enum import StrEnum
 from pathlib import Path
@@ -20,7 +21,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from cpqplan.errors import CpqplanError, ModelError, OutputError, PlanFileError
+from cpqplan.errors import CpqplanError, OutputError
 from cpqplan.status import Status
 from cpqplan.writing import write_json, write_text
 
@@ -237,11 +238,13 @@ def plan_cmd(
                                  "--engine astar or bfs", param_hint="--engine")
     if engine != EngineChoice.astar and heuristic is not None:
         raise typer.BadParameter("--heuristic is the astar engine's", param_hint="--heuristic")
+    started = time.monotonic()  # --timeout covers the whole command: loading the model too
     try:
         prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative)
+        left = None if timeout is None else max(timeout - (time.monotonic() - started), 0.0)
         result = solve(prob, engine=engine.value, horizon=bound, max_horizon=max_horizon, growth=growth,
                        heuristic=(heuristic or HeuristicChoice.max).value, qmd=qmd.value, min_actions=min_actions,
-                       gentle=gentle, closest=closest, workers=workers, seed=seed, timeout=timeout,
+                       gentle=gentle, closest=closest, workers=workers, seed=seed, timeout=left,
                        max_expansions=max_expansions, max_memory_mb=max_memory, verbose=verbose,
                        **encoding)
         verdict = None
@@ -249,7 +252,7 @@ def plan_cmd(
             verdict = validate_plan(prob, result.plan, reach_goal=not result.stats.get("closest_approach", False))
         plans = []
         if (enumerate_all or count) and result.plan is not None:
-            left = None if timeout is None else max(timeout - result.stats.get("seconds", 0.0), 0.001)
+            left = None if timeout is None else max(timeout - (time.monotonic() - started), 0.001)
             number, plans, complete = cpsat.count_plans(prob, result.plan.length, collect=enumerate_all,
                                                         options=cpsat.SolverOptions(timeout=left, **encoding))
             result.stats["plans_of_minimal_length"] = number
@@ -329,28 +332,18 @@ def validate_cmd(
     scenario: ScenarioOpt = None,
     problem: ProblemOpt = None,
     set_: SetOpt = None,
+    semantics: SemOpt = None,
+    quantitative: QuantOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Check a plan file against a model: VALID, or INVALID with the first broken rule (exit 6)."""
-    from cpqplan.model.compiled import compile_model
-    from cpqplan.model.loader import load_spec
+    """Check a plan file against a problem (the model, its scenario and the options given here, never the
+    plan's own claims): VALID, or INVALID with the first broken rule (exit 6)."""
     from cpqplan.plan import read_plan_file
-    from cpqplan.shipped import resolve_model
     from cpqplan.validate import validate_plan
 
     try:
         data = read_plan_file(plan_file)
-        if data.get("set"):  # the parameters the plan was made with must fit the model on their own
-            path, label = resolve_model(model)
-            try:
-                compile_model(load_spec(path, source=label), data["set"], source=label)
-            except ModelError as exc:
-                raise PlanFileError(f"its parameters do not fit {label}", source=str(plan_file), field="set",
-                                    details=[exc.message()]) from exc
-        overrides = {**data.get("set", {}), **_overrides(set_)}
-        semantics = SemanticsChoice(data["semantics"]) if data.get("semantics") in ("bratko", "kuipers") else None
-        from_plan = None if problem is not None else data.get("scenario")
-        prob = _load(model, scenario or from_plan, problem, overrides, semantics, bool(data.get("quantitative", True)))
+        prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative)
         verdict = validate_plan(prob, data)
     except typer.BadParameter:
         raise

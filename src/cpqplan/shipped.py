@@ -22,10 +22,10 @@ def shipped_models() -> dict[str, Path]:
 
 
 def shipped_model(name: str) -> Path:
-    """The path of a shipped model by name; KeyError lists the known names."""
+    """The path of a shipped model by name; a ProblemError (exit 4) lists the known names."""
     models = shipped_models()
-    if name not in models:
-        raise KeyError(f"no shipped model {name!r} (shipped: {', '.join(models)})")
+    if not isinstance(name, str) or name not in models:
+        raise ProblemError(f"no shipped model {name!r} (shipped: {', '.join(models)})", field="MODEL")
     return models[name]
 
 
@@ -40,7 +40,4 @@ def resolve_model(ref: str) -> tuple[Path, str]:
     path = Path(ref)
     if path.suffix in (".yaml", ".yml") or path.exists():
         return path, ref
-    try:
-        return shipped_model(ref), f"{ref} (shipped model)"
-    except KeyError as exc:
-        raise ProblemError(exc.args[0], field="MODEL") from exc
+    return shipped_model(ref), f"{ref} (shipped model)"

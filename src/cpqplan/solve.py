@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from typing import Any, Literal, get_args
 
-from .arguments import whole
+from . import arguments
 from .engines import cpsat
 from .engines.explicit import plan as explicit_plan
 from .engines.explicit.planner import PlanResult
 from .errors import ArgumentError
-from .model.problem import Problem
+from .model.problem import PROBLEM, Problem
 
 Engine = Literal["cpsat", "astar", "bfs"]
 CHOICES: dict[str, tuple[str, ...]] = {"engine": get_args(Engine), "growth": ("linear", "geometric"),
@@ -21,20 +21,19 @@ CHOICES: dict[str, tuple[str, ...]] = {"engine": get_args(Engine), "growth": ("l
                                        "transitions": get_args(cpsat.TransitionEncoding)}
 
 
-def check_arguments(problem: Any, horizon: Any, workers: Any, max_horizon: Any = 0, **choices: str) -> None:
+def check_arguments(problem: Any, horizon: Any, workers: Any, max_horizon: Any = 0, seed: Any = 0,
+                    timeout: Any = None, max_expansions: Any = None, max_memory_mb: Any = None,
+                    **choices: str) -> None:
     """Raise ArgumentError for an argument ``solve`` cannot take, before any work is done."""
-    if not isinstance(problem, Problem):
-        raise ArgumentError(f"solve needs a Problem (cpqplan.load_problem), not {type(problem).__name__}",
-                            field="problem")
+    arguments.instance("problem", problem, Problem, PROBLEM)
     for name, value in choices.items():
-        if value not in CHOICES[name]:
-            raise ArgumentError(f"{value!r}: choose one of {', '.join(CHOICES[name])}", field=name)
-    if not (horizon in (None, "auto") or (isinstance(horizon, int) and not isinstance(horizon, bool)
-                                          and horizon >= 0)):
-        raise ArgumentError(f"{horizon!r}: a number of transitions (0 or more), 'auto' or None", field="horizon")
-    whole("max_horizon", max_horizon, least=0)
+        arguments.choice(name, value, CHOICES[name])
+    arguments.horizon("horizon", horizon)
+    arguments.horizon("max_horizon", max_horizon, auto=False)
+    arguments.seed(seed)
+    arguments.limits(timeout, max_expansions, max_memory_mb)
     if workers is not None:
-        whole("workers", workers, least=0)  # 0: CP-SAT chooses
+        arguments.whole("workers", workers, least=0)  # 0: CP-SAT chooses
 
 
 def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal["auto"] | None = None,
@@ -46,8 +45,8 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
           transitions: cpsat.TransitionEncoding = cpsat.DEFAULT_TRANSITIONS) -> PlanResult:
     """Plan with the chosen engine. ``horizon`` None means the problem's own, else ``auto``; an argument
     it cannot take raises ArgumentError (a ValueError)."""
-    check_arguments(problem, horizon, workers, max_horizon, engine=engine, growth=growth, heuristic=heuristic,
-                    qmd=qmd, transitions=transitions)
+    check_arguments(problem, horizon, workers, max_horizon, seed, timeout, max_expansions, max_memory_mb,
+                    engine=engine, growth=growth, heuristic=heuristic, qmd=qmd, transitions=transitions)
     if closest and engine == "cpsat" and (horizon if horizon is not None else problem.horizon) in (None, "auto"):
         raise ArgumentError("closest approach needs a fixed horizon", field="horizon")
     if horizon is None:

@@ -9,16 +9,20 @@ behind the same bug here. It reports the first broken rule.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
+from .errors import CpqplanError
 from .model import conditions as K
 from .model import constraints as C
-from .model.compiled import CompiledModel
+from .model.compiled import CompiledModel, compile_model
 from .model.problem import Problem
 from .model.quantity import Quantity
-from .plan import Plan, parse_label
+from .plan import FORMAT, VERSION, Plan, parse_label
+from .status import Status
+from .witness_search import REACH, find_witnesses, search_bounds
 
 V = tuple[int, int]
 
@@ -207,10 +211,14 @@ def _relative(res: list[Fraction]) -> list[Fraction]:
     return [Fraction(float(r / res[0])).limit_denominator(10**6) for r in res]
 
 
+def _resolutions(model: CompiledModel) -> list[Fraction]:
+    """Each quantity's resolution in SI units, as an exact fraction (section 9.2's integer forms)."""
+    return [Fraction(q.resolution * f).limit_denominator(10**9)
+            for q, f in zip(model.quantities, model.si_factors, strict=True)]
+
+
 def _witness_ok(plan_model: CompiledModel, states: list[tuple[V, ...]], witnesses: list[tuple[int, ...]],
-                active: list[list[C.Constraint]]) -> None:
-    res = [Fraction(q.resolution * f).limit_denominator(10**9)
-           for q, f in zip(plan_model.quantities, plan_model.si_factors, strict=True)]
+                active: list[list[C.Constraint]], res: list[Fraction]) -> None:
     for i, (state, w) in enumerate(zip(states, witnesses, strict=True)):
         for q in plan_model.quantities:
             lo, hi = q.bounds(state[q.index][0])
@@ -322,13 +330,30 @@ def _check(problem: Problem, states: list[tuple[V, ...]], witnesses: list[tuple[
         raise _Broken("path", last, "a sometime condition never held")
     if reach_goal and problem.semantics == "kuipers" and last % 2 == 1:
         raise _Broken("goal", last, "under kuipers a plan ends on a time-point (an even state index)")
+    res = _resolutions(model)
+    if witnesses is None and problem.quantitative:
+        witnesses = find_witnesses(model, states, active_all, res)
+        if witnesses is None:
+            low = {q.name: search_bounds(q) for q in model.quantities}
+            raise _Broken("witness", None, "the problem is quantitative and no witness values fit these states "
+                                           "(the validator searched each quantity within its known values "
+                                           f"extended by {REACH} spans: {_ranges(low)})")
     if witnesses is not None:
-        _witness_ok(model, states, witnesses, active_all)
+        _witness_ok(model, states, witnesses, active_all, res)
+
+
+def _ranges(bounds: dict[str, tuple[int, int]], most: int = 3) -> str:
+    shown = [f"{n} [{lo}, {hi}]" for n, (lo, hi) in list(bounds.items())[:most]]
+    return ", ".join(shown) + (", ..." if len(bounds) > most else "")
+
+
 
 
 def validate_states(problem: Problem, states: list[tuple[V, ...]],
                     witnesses: list[tuple[int, ...]] | None = None, *, reach_goal: bool = True) -> Verdict:
-    """``reach_goal`` False checks a trajectory that need not end in the goal (a closest approach)."""
+    """Check a state sequence (and its witnesses) against ``problem``; for a quantitative problem without
+    witnesses the validator searches for them. ``reach_goal`` False checks a trajectory that need not end in
+    the goal (a closest approach)."""
     try:
         _check(problem, states, witnesses, reach_goal)
     except _Broken as broken:
@@ -337,24 +362,173 @@ def validate_states(problem: Problem, states: list[tuple[V, ...]],
 
 
 def validate_plan(problem: Problem, plan: Plan | dict[str, Any], *, reach_goal: bool = True) -> Verdict:
-    """VALID, or INVALID with the first broken rule. Accepts a Plan or a plan file's JSON."""
+    """VALID, or INVALID with the first broken rule. Accepts a Plan or a plan file's JSON.
+
+    Everything is judged against ``problem``: the semantics and the numeric layer are the problem's, and
+    every field of the plan (its header, actions and ranges, witnesses, boxes, the other plans of ``--all``)
+    must agree with the problem and with the plan's own states."""
     if isinstance(plan, Plan):
-        if plan.model.name != problem.model.name:
-            return Verdict(False, "format", None, f"the plan is for model {plan.model.name!r}, "
-                                                  f"not {problem.model.name!r}")
-        return validate_states(problem, plan.states, plan.witnesses, reach_goal=reach_goal)
-    if not isinstance(plan, dict) or not isinstance(plan.get("states"), list):
-        return Verdict(False, "format", None, "not a plan: give a Plan or a plan file's JSON (a mapping with "
-                                              "\"states\")")
+        data, parameters = plan.to_dict(), plan.model.parameters
+    elif isinstance(plan, dict):
+        data, parameters = plan, None
+    else:
+        return Verdict(False, "format", None, "not a plan: give a Plan or a plan file's JSON")
     try:
-        states = states_from_dict(problem.model, plan)
-        witnesses = None
-        if plan.get("witnesses") is not None:
-            witnesses = [tuple(int(w[q.name]) for q in problem.model.quantities) for w in plan["witnesses"]]
-            if len(witnesses) != len(states):
-                raise _Broken("format", None, "there must be one witness row per state")
+        _check_header(problem, data, parameters, reach_goal)
+        states = states_from_dict(problem.model, data)
+        witnesses = _table(problem.model, data, "witnesses", len(states), _integer)
+        bounds = _table(problem.model, data, "bounds", len(states), _box_row)
+        _check_boxes(problem.model, states, bounds, witnesses)
+        _check(problem, states, witnesses, reach_goal)
+        _check_actions(problem.model, data, states, witnesses, bounds)
+        _check_other_plans(problem, data, len(states) - 1)
     except _Broken as broken:
         return broken.verdict
-    except (KeyError, TypeError, ValueError) as exc:
-        return Verdict(False, "format", None, f"bad witness values: {exc}")
-    return validate_states(problem, states, witnesses, reach_goal=reach_goal)
+    return Verdict(True)
+
+
+# --- the plan file's own fields ----------------------------------------------------------------
+FIELDS = frozenset({"format", "version", "model", "scenario", "set", "semantics", "quantitative", "status",
+                    "length", "time_steps", "quantities", "states", "actions", "bounds", "witnesses", "stats",
+                    "validation", "all_plans"})
+PLAN_STATUSES = frozenset({Status.SOLVED_OPTIMALLY.value, Status.SOLVED_SATISFICING.value})
+
+
+def _header(field: str, message: str) -> _Broken:
+    return _Broken("header", None, f"{field}: {message}")
+
+
+def _check_header(problem: Problem, data: dict[str, Any], parameters: dict[str, Any] | None,
+                  reach_goal: bool) -> None:
+    """Every field a plan file states about itself must be true of ``problem`` and of its states."""
+    model = problem.model
+    if not isinstance(data.get("states"), list) or not data["states"]:
+        raise _Broken("format", None, "not a plan: a plan file's JSON is a mapping with a list of \"states\"")
+    if data.get("model") != model.name:
+        raise _Broken("format", None, f"the plan is for model {data.get('model')!r}, not {model.name!r}")
+    unknown = sorted(str(k) for k in data if k not in FIELDS)
+    if unknown:
+        raise _header(unknown[0], "not a field of a cpqplan plan")
+    if data.get("format") != FORMAT or data.get("version") != VERSION:
+        raise _header("format", f"not a cpqplan plan of version {VERSION} (\"format\": \"{FORMAT}\")")
+    expected = {
+        "scenario": problem.scenario,
+        "semantics": problem.semantics,
+        "quantitative": problem.quantitative,
+        "length": len(data["states"]) - 1,
+        "time_steps": (len(data["states"]) - 1) // 2 if problem.semantics == "kuipers" else None,
+        "quantities": [q.name for q in model.quantities],
+    }
+    if data.get("scenario") is None:  # a plan made from a problem of no name (by hand, or in Python)
+        del expected["scenario"]
+    for field, value in expected.items():
+        given = data.get(field)
+        if given != value or type(given) is not type(value):
+            raise _header(field, f"the plan says {given!r}, the problem (or the plan's states) {value!r}")
+    status = data.get("status")
+    if status is not None and status not in {s.value for s in Status}:
+        raise _header("status", f"{status!r} is not a planner status")
+    if reach_goal and status is not None and status not in PLAN_STATUSES:
+        raise _header("status", f"{status} says the plan does not reach the goal")
+    for field, kind in (("stats", dict), ("validation", dict), ("all_plans", list), ("actions", list)):
+        if field in data and not isinstance(data[field], kind):
+            raise _header(field, f"must be a {kind.__name__}")
+    _check_parameters(problem, data.get("set", {}), parameters)
+
+
+def _check_parameters(problem: Problem, given: Any, parameters: dict[str, Any] | None) -> None:
+    """The parameter values the plan was made with must be the problem's."""
+    if parameters is None:
+        if not isinstance(given, dict) or not all(isinstance(v, str | int | float) and not isinstance(v, bool)
+                                                  for v in given.values()):
+            raise _header("set", "must map parameter names to values")
+        try:
+            parameters = compile_model(problem.model.spec, given, source=problem.model.source).parameters
+        except CpqplanError as exc:
+            raise _header("set", f"the plan's parameters do not fit the model: {exc.reason}") from exc
+    for name, value in problem.model.parameters.items():
+        mine = parameters.get(name)
+        if mine is None or not _same_quantity(mine, value):
+            raise _header("set", f"the plan was made with {name} = {mine}, the problem has {value}")
+
+
+def _same_quantity(a: Any, b: Any) -> bool:
+    try:
+        x, y = a.to_base_units().magnitude, b.to_base_units().magnitude
+    except Exception:  # pint: dimensions differ
+        return False
+    return math.isclose(x, y, rel_tol=1e-9, abs_tol=1e-12) or (math.isnan(x) and math.isnan(y))
+
+
+def _table(model: CompiledModel, data: dict[str, Any], field: str, rows: int, read: Any) -> list[tuple] | None:
+    """``witnesses`` or ``bounds``: absent, or one row per state naming every quantity."""
+    table = data.get(field)
+    if table is None:
+        return None
+    if not isinstance(table, list) or len(table) != rows:
+        raise _Broken("format", None, f"{field}: there must be one row per state ({rows})")
+    out = []
+    for i, row in enumerate(table):
+        if not isinstance(row, dict) or set(row) != set(model.index):
+            raise _Broken("format", i, f"{field}: a row must name every quantity of the model, and only those")
+        try:
+            out.append(tuple(read(row[q.name]) for q in model.quantities))
+        except (TypeError, ValueError) as exc:
+            raise _Broken("format", i, f"{field}: {exc}") from exc
+    return out
+
+
+def _integer(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{value!r} is not a whole number of resolution units")
+    return value
+
+
+def _box_row(value: Any) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ValueError(f"{value!r} is not a pair [low, high]")
+    lo, hi = (-math.inf if value[0] is None else _integer(value[0]), math.inf if value[1] is None
+              else _integer(value[1]))
+    if lo > hi:
+        raise ValueError(f"the box {value!r} is empty")
+    return lo, hi
+
+
+def _check_boxes(model: CompiledModel, states: list[tuple[V, ...]], bounds: list[tuple] | None,
+                 witnesses: list[tuple[int, ...]] | None) -> None:
+    """A box lies within its magnitude's bounds and holds the witness, when both are given."""
+    for i, box in enumerate(bounds or ()):
+        for q, (lo, hi) in zip(model.quantities, box, strict=True):
+            mlo, mhi = q.bounds(states[i][q.index][0])
+            if lo < mlo or hi > mhi:
+                raise _Broken("witness", i, f"the box of {q.name} [{lo}, {hi}] leaves its magnitude "
+                                            f"{q.label(states[i][q.index][0])} ([{mlo}, {mhi}] units)")
+            if witnesses is not None and not lo <= witnesses[i][q.index] <= hi:
+                raise _Broken("witness", i, f"{q.name} = {witnesses[i][q.index]} lies outside its box")
+
+
+def _check_actions(model: CompiledModel, data: dict[str, Any], states: list[tuple[V, ...]],
+                   witnesses: list[tuple[int, ...]] | None, bounds: list[tuple] | None) -> None:
+    """The actions (and their numeric ranges) are recomputed from the states and compared."""
+    if "actions" not in data:
+        raise _header("actions", "missing")
+    plan = Plan(model, states, witnesses=witnesses, bounds=bounds)
+    expected = plan.to_dict()["actions"]
+    given = data["actions"]
+    for k in range(max(len(given), len(expected))):
+        mine = given[k] if k < len(given) else None
+        if k >= len(expected) or mine != expected[k]:
+            want = expected[k] if k < len(expected) else "no such action"
+            raise _Broken("action", None, f"action {k + 1}: the plan says {mine!r}, its states give {want!r}")
+
+
+def _check_other_plans(problem: Problem, data: dict[str, Any], length: int) -> None:
+    """``--all``'s other plans of the minimal length are plans of the problem too."""
+    for k, labelled in enumerate(data.get("all_plans") or ()):
+        if not isinstance(labelled, list) or len(labelled) != length + 1:
+            raise _Broken("format", None, f"all_plans[{k}]: not a list of {length + 1} states")
+        try:
+            _check(problem, states_from_dict(problem.model, {"states": labelled}), None, True)
+        except _Broken as broken:
+            raise _Broken(broken.verdict.kind, broken.verdict.state,
+                          f"all_plans[{k}]: {broken.verdict.message}") from None

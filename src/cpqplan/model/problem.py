@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, get_args
 
+from .. import arguments
 from ..errors import ArgumentError, ModelError, ProblemError
 from . import conditions
 from .compiled import CompiledModel, compile_model
@@ -22,6 +23,7 @@ from .spec import Scenario, Value
 
 Semantics = Literal["bratko", "kuipers"]
 ALL_DIRS = frozenset({-1, 0, 1})
+PROBLEM = "a Problem (cpqplan.load_problem)"  # how argument errors say where a problem comes from
 _RANGE = re.compile(r"^([\[(])\s*([^,\s]+)\s*,\s*([^,\s\])]+)\s*([\])])$")
 
 
@@ -127,8 +129,9 @@ def build_problem(model: CompiledModel, scenario: Scenario, *, semantics: Semant
     the problem file the scenario came from, which errors then name."""
     if semantics is not None and semantics not in get_args(Semantics):
         raise ArgumentError(f"{semantics!r}: choose one of {', '.join(get_args(Semantics))}", field="semantics")
-    if horizon is not None and (not isinstance(horizon, int) or isinstance(horizon, bool) or horizon < 0):
-        raise ArgumentError(f"{horizon!r}: a number of transitions (0 or more)", field="horizon")
+    if horizon is not None:
+        arguments.horizon("horizon", horizon, auto=False)
+    arguments.flag("quantitative", quantitative)
     source = origin or model.source
     label = "" if origin else f"scenarios.{scenario.name}" if scenario.name else "problem"
 
@@ -162,6 +165,9 @@ def build_problem(model: CompiledModel, scenario: Scenario, *, semantics: Semant
         raise ProblemError(f"the model was compiled without the scenario's parameters ({', '.join(unset)}): "
                            "compile it with them, or use cpqplan.load_problem", source=source, field=at("set"))
     opts = scenario.options
+    if opts.horizon is not None and not 0 <= opts.horizon <= arguments.MAX_HORIZON:
+        raise ProblemError(f"{opts.horizon}: a number of transitions from 0 to {arguments.MAX_HORIZON}",
+                           source=source, field=at("options", "horizon"))
     return Problem(
         model=model,
         initial=values(scenario.initial, "initial"),

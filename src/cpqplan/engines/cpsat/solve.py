@@ -11,6 +11,7 @@ horizon bound, e.g. 5, 10, 20, 40 for a bound of 40).
 from __future__ import annotations
 
 import os
+import sys
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal, NamedTuple
@@ -74,7 +75,14 @@ def _solver(opts: SolverOptions, remaining: float | None) -> cp_model.CpSolver:
     if remaining is not None:
         solver.parameters.max_time_in_seconds = max(remaining, 0.001)
     solver.parameters.log_search_progress = opts.verbose
+    if opts.verbose:  # the log goes to stderr, so that stdout stays the result (--json)
+        solver.parameters.log_to_stdout = False
+        solver.log_callback = _log_line
     return solver
+
+
+def _log_line(line: str) -> None:
+    print(line, file=sys.stderr)
 
 
 def _extract(comp: Compilation, solver: cp_model.CpSolver) -> Plan:

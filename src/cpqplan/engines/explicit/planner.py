@@ -8,9 +8,10 @@ are keyed on all four, so two paths reaching one qualitative state with differen
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
-from ...model.problem import Problem
+from ... import arguments
+from ...model.problem import PROBLEM, Problem
 from ...plan import Plan
 from ...semantics.intervals import Box, Propagator
 from ...status import Status
@@ -98,6 +99,12 @@ def plan(problem: Problem, *, search: Search = "astar", heuristic: str = "max", 
          max_expansions: int | None = None, max_depth: int | None = None,
          max_nodes: int = 2_000_000, max_memory_mb: float | None = None) -> PlanResult:
     """Find a shortest plan (A* with MaxQMD or zero, or BFS), or say why there is none."""
+    arguments.instance("problem", problem, Problem, PROBLEM)
+    arguments.choice("search", search, get_args(Search))
+    arguments.choice("heuristic", heuristic, tuple(ADMISSIBLE))
+    if max_depth is not None:
+        arguments.horizon("max_depth", max_depth, auto=False)
+    arguments.limits(timeout, max_expansions, max_memory_mb, max_nodes)
     task = PlanningTask(problem)
     limits = Limits(timeout, max_expansions, max_nodes, max_depth if max_depth is not None else problem.horizon,
                     max_memory_mb)

@@ -9,7 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from ...model.problem import Problem
+from ... import arguments
+from ...model.problem import PROBLEM, Problem
 from ...plan import Plan
 from .planner import Node, PlanningTask
 
@@ -42,6 +43,10 @@ def simulate(problem: Problem, depth: int, *, hold_controls: bool = True,
     By default the control quantities keep their initial values (QSIM under one action, as the
     paper's planner runs it); ``hold_controls=False`` lets them move like every other quantity.
     """
+    arguments.instance("problem", problem, Problem, PROBLEM)
+    arguments.horizon("depth", depth, auto=False)
+    arguments.whole("max_behaviours", max_behaviours)
+    arguments.flag("hold_controls", hold_controls)
     task = PlanningTask(problem)
     behaviours: list[Behaviour] = []
     generated = 0
