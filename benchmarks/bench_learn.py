@@ -20,8 +20,11 @@ sys.path.insert(0, str(Path(__file__).parent))
 from timing import median_time, report
 
 from cpqplan.climb import plan_climb
-from cpqplan.learn import RolloutEvaluator, Sampler, policy_space, sample_perturbation
+from cpqplan.learn import Sampler
 from cpqplan.robot import RobotParams
+from cpqplan.robot.learning import RolloutEvaluator
+from cpqplan.robot.perturb import sample_perturbation
+from cpqplan.robot.policy_space import policy_space
 
 
 def main() -> None:

@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 
 from cpqplan.domains.statics import TIP_PITCH, StaticsThresholds, _best, com_shifted
-from cpqplan.execute import executor
 from cpqplan.experiments import envelope as E
-from cpqplan.robot import RobotParams
+from cpqplan.robot import RobotParams, executor
 
 
 def test_statics_tighten_the_kinematic_thresholds_and_move_with_the_com():

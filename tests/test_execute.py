@@ -12,13 +12,22 @@ import pytest
 import cpqplan
 from cpqplan.domains.negotiator import classify
 from cpqplan.engines import cpsat
-from cpqplan.execute import Abstraction, derive_policy, execute, magnitude_index, timed_segments
+from cpqplan.execute import Abstraction, magnitude_index
 from cpqplan.execute.abstraction import RateEstimator, direction, numeric_landmarks
-from cpqplan.execute.executor import _anticipated_flipper
 from cpqplan.execute.matching import target_met, unmet
-from cpqplan.execute.policy import ActionPolicy, Policy, Target, _flipper_limits, _flipper_sums, _position_like
-from cpqplan.execute.skills import FlipperServo, SkillChooser, TipWatch
+from cpqplan.execute.targets import Target
 from cpqplan.model.problem import load_problem
+from cpqplan.robot.executor import _anticipated_flipper, execute
+from cpqplan.robot.policy import (
+    ActionPolicy,
+    Policy,
+    _flipper_limits,
+    _flipper_sums,
+    _position_like,
+    derive_policy,
+    timed_segments,
+)
+from cpqplan.robot.skills import FlipperServo, SkillChooser, TipWatch
 from cpqplan.shipped import shipped_model
 
 

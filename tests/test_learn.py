@@ -14,24 +14,13 @@ import numpy as np
 import pytest
 
 from cpqplan.errors import ArgumentError, DataFileError
-from cpqplan.execute import Policy
-from cpqplan.learn import (
-    Evaluation,
-    Parameter,
-    Perturbation,
-    PolicySpace,
-    RolloutEvaluator,
-    Sampler,
-    learn,
-    policy_space,
-    reward,
-    sample_perturbation,
-    segment_space,
-    state_ranges,
-)
-from cpqplan.learn.reward import PITCH, PROGRESS, SUCCESS_BONUS
-from cpqplan.learn.space import SEGMENT_CAP
+from cpqplan.learn import Evaluation, Parameter, PolicySpace, Sampler, state_ranges
 from cpqplan.robot import RobotParams
+from cpqplan.robot.learning import RolloutEvaluator, learn
+from cpqplan.robot.perturb import Perturbation, sample_perturbation
+from cpqplan.robot.policy import Policy
+from cpqplan.robot.policy_space import SEGMENT_CAP, NegotiatorSpace, policy_space, segment_space
+from cpqplan.robot.reward import PITCH, PROGRESS, SUCCESS_BONUS, reward
 
 # --------------------------------------------------------------------------- synthetic space and reward
 
@@ -39,7 +28,7 @@ from cpqplan.robot import RobotParams
 def toy_space() -> PolicySpace:
     params = (Parameter(0, "speed", 0.0, 10.0, 2.0), Parameter(0, "flipper", -90.0, 90.0, 0.0),
               Parameter(1, "speed", 0.0, 0.0, 0.0), Parameter(1, "flipper", 0.0, 90.0, 45.0))
-    return PolicySpace(Policy([], "pos_x", "v"), params, True)
+    return NegotiatorSpace(Policy([], "pos_x", "v"), params, True)
 
 
 def toy_eval(x) -> Evaluation:
@@ -116,9 +105,9 @@ def test_save_and_resume_gives_the_same_continuation(tmp_path, cut):
 def test_resume_refuses_another_space_and_damaged_files(tmp_path):
     path = Sampler(toy_space(), seed=0).run(ToyEvaluator(), 2).save(tmp_path / "s.json")
     space = toy_space()
-    fewer = PolicySpace(space.base, space.parameters[:3], True)
+    fewer = NegotiatorSpace(space.base, space.parameters[:3], True)
     # the same names and box, another starting point: another plan's space (a 15 cm plan resuming a 10 cm run)
-    moved = PolicySpace(space.base, (replace(space.parameters[0], initial=3.0), *space.parameters[1:]), True)
+    moved = NegotiatorSpace(space.base, (replace(space.parameters[0], initial=3.0), *space.parameters[1:]), True)
     for other in (fewer, moved):
         with pytest.raises(DataFileError, match=r"s\.json: space: the saved sampler belongs to another policy"):
             Sampler.load(other, path)

@@ -14,6 +14,7 @@ import pytest
 
 from cpqplan.model.problem import load_problem
 from cpqplan.robot import Command, Drive, Pose, RobotParams, build, build_world, initial_pose, observe
+from cpqplan.robot.world import CAMERA
 from cpqplan.shipped import shipped_model
 
 
@@ -169,14 +170,14 @@ def test_open_loop_climb_onto_a_10_cm_step_with_raised_flippers() -> None:
 
 
 def test_render_writes_a_gif_and_an_mp4(tmp_path) -> None:
-    from cpqplan.robot.render import RenderUnavailable, mp4_available, record, write_gif, write_mp4
+    from cpqplan.plant.render import RenderUnavailable, mp4_available, record, write_gif, write_mp4
 
     params, _ = _params(h_step="10 cm")
     world = build_world(params, Pose(x=0.7, theta_f=35.0))
     data, drive = world.data(), Drive(world)
     drive.set_tracks(10.0, 10.0)
     try:
-        frames = record(world.model, data, 1.5, fps=8, width=320, height=240)
+        frames = record(world.model, data, 1.5, CAMERA, fps=8, width=320, height=240)
     except RenderUnavailable as err:
         pytest.skip(str(err))
     assert len(frames) >= 10 and frames[0].shape == (240, 320, 3)

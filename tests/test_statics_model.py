@@ -127,7 +127,7 @@ def test_the_executor_derives_the_com_terms_the_robot_does_not_measure():
     assert {"kex", "kx", "comx"} <= ab.stale and "ka" not in ab.stale
     assert turning["kex"] == pytest.approx(-height * s)  # it keeps its last value
     from cpqplan.execute.matching import unmet
-    from cpqplan.execute.policy import Target
+    from cpqplan.execute.targets import Target
 
     kx = model.quantity("kx")
     waiting = Target("kx", kx.index, 0, -1, 1, -1, 0.0, 0)  # (zero, kxmax) -> zero

@@ -51,7 +51,7 @@ def climb_cmd(
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint="--step-height") from exc
     if video is not None:
-        from cpqplan.robot.render import video_problem
+        from cpqplan.plant.render import video_problem
 
         why = video_problem(video.suffix or video.name)
         if why:

@@ -41,7 +41,7 @@ def run_cmd(
     from cpqplan.pipeline import markdown, run
 
     if video is not None:
-        from cpqplan.robot.render import video_problem
+        from cpqplan.plant.render import video_problem
 
         why = video_problem(video)
         if why:

@@ -16,9 +16,10 @@ from typing import Any
 
 from .domains.negotiator import classify
 from .errors import ArgumentError
-from .execute import Rollout, execute
+from .execute import Rollout
 from .model.problem import Problem, load_problem
 from .refine import Refinement, optimal_values, refine_or_reason
+from .robot.executor import execute
 from .shipped import negotiator_model
 from .solve import solve
 from .status import Status

@@ -9,15 +9,53 @@ from __future__ import annotations
 import ast
 import math
 import operator
-from collections.abc import Mapping
+import warnings
+from collections.abc import Callable, Mapping
 
 import pint
 import simpleeval
 
-from .units import looks_like_quantity, magnitude_in, parse_quantity, registry, si_factor
+from .units import finite, looks_like_quantity, magnitude_in, parse_quantity, registry, si_factor
+
+
+class Unresolved(ValueError):
+    """An expression names a parameter that has an error of its own: that error is reported, so callers
+    collecting problems skip this one."""
+
+
+def _real(value: pint.Quantity | float) -> pint.Quantity | float:
+    """``value``, if it is real: a power of a negative number (``sqrt(-1)``, ``(-8)**(1/3)``) is complex."""
+    if isinstance(getattr(value, "magnitude", value), complex):
+        raise ValueError("a root of a negative number is not a real number")
+    return value
+
+
+def _numbers(*operands: object) -> None:
+    """Arithmetic takes numbers and quantities only: ``'a' * 10**9`` would build a gigabyte string."""
+    for x in operands:
+        if isinstance(x, bool) or not isinstance(x, int | float | pint.Quantity):
+            raise ValueError(f"{x!r} is not a number or a quantity")
+
+
+def _arithmetic(op: Callable) -> Callable:
+    def checked(*operands):
+        _numbers(*operands)
+        return op(*operands)
+
+    return checked
+
+
+def _power(base, exponent):
+    _numbers(base, exponent)
+    if abs(float(getattr(exponent, "magnitude", exponent))) > 100:
+        raise ValueError("exponent too large")
+    if isinstance(base, int):  # a float power overflows with an error; an integer one grows without bound
+        base = float(base)
+    return _real(operator.pow(base, exponent))
+
 
 FUNCTIONS = {
-    "sqrt": lambda x: x ** 0.5,
+    "sqrt": lambda x: _power(x, 0.5),
     "abs": abs,
     "min": min,
     "max": max,
@@ -28,22 +66,30 @@ FUNCTIONS = {
 CONSTANTS = {"pi": math.pi, "e": math.e}
 
 
-def _power(base, exponent):
-    if abs(float(getattr(exponent, "magnitude", exponent))) > 100:
-        raise ValueError("exponent too large")
-    return operator.pow(base, exponent)
-
-
 # plain arithmetic only: the operands are numbers and pint quantities, never strings or containers
 OPERATORS = {
-    ast.Add: operator.add,
-    ast.Sub: operator.sub,
-    ast.Mult: operator.mul,
-    ast.Div: operator.truediv,
+    ast.Add: _arithmetic(operator.add),
+    ast.Sub: _arithmetic(operator.sub),
+    ast.Mult: _arithmetic(operator.mul),
+    ast.Div: _arithmetic(operator.truediv),
     ast.Pow: _power,
-    ast.USub: operator.neg,
-    ast.UAdd: operator.pos,
+    ast.USub: _arithmetic(operator.neg),
+    ast.UAdd: _arithmetic(operator.pos),
 }
+
+
+def _parse(text: str) -> ast.AST:
+    """The one expression ``text`` is (simpleeval would evaluate the first of ``a; b`` and ignore ``x = 1``
+    with a warning); Python's own syntax warnings stay quiet, the error says what is wrong."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SyntaxWarning)
+            body = ast.parse(text).body
+    except RecursionError as exc:
+        raise ValueError(f"cannot evaluate {text[:40]!r}...: nested too deeply") from exc
+    if len(body) != 1 or not isinstance(body[0], ast.Expr):
+        raise ValueError(f"{text!r} is not one expression")
+    return body[0]
 
 
 def _radians(x: pint.Quantity | float) -> float:
@@ -52,19 +98,25 @@ def _radians(x: pint.Quantity | float) -> float:
     return float(x)
 
 
-def evaluate(expression: str | float | int, parameters: Mapping[str, pint.Quantity]) -> pint.Quantity | float:
-    """Evaluate ``expression``; raises ValueError with a readable reason on any failure."""
+def evaluate(expression: str | float | int,
+             parameters: Mapping[str, pint.Quantity | None]) -> pint.Quantity | float:
+    """Evaluate ``expression`` to a finite number or quantity; raises ValueError with a readable reason on
+    any failure (``Unresolved`` if it names a parameter given as None: one whose own value failed)."""
     if isinstance(expression, bool):
         raise ValueError("a boolean is not a number")
     if isinstance(expression, int | float):
-        return float(expression)
-    text = str(expression).strip()
+        return finite(expression, repr(expression))
+    if not isinstance(expression, str):
+        raise ValueError(f"{expression!r} is not a number, a number with a unit or an expression")
+    text = expression.strip()
     if looks_like_quantity(text):
-        return parse_quantity(text)
+        return _checked(parse_quantity(text), text)
 
     def resolve(node):  # simpleeval name handler
         name = node.id
         if name in parameters:
+            if parameters[name] is None:
+                raise Unresolved(f"parameter {name!r} has an error")
             return parameters[name]
         if name in CONSTANTS:
             return CONSTANTS[name]
@@ -75,10 +127,10 @@ def evaluate(expression: str | float | int, parameters: Mapping[str, pint.Quanti
 
     evaluator = simpleeval.SimpleEval(operators=OPERATORS, functions=FUNCTIONS, names=resolve)
     try:
-        value = evaluator.eval(text)
+        value = evaluator.eval(text, previously_parsed=_parse(text))
     except ValueError:
         raise
-    except (simpleeval.InvalidExpression, SyntaxError) as exc:
+    except (simpleeval.InvalidExpression, SyntaxError, RecursionError) as exc:
         raise ValueError(f"cannot evaluate {text!r}: {exc}") from exc
     except pint.DimensionalityError as exc:
         raise ValueError(f"units do not match in {text!r}: {exc}") from exc
@@ -86,7 +138,15 @@ def evaluate(expression: str | float | int, parameters: Mapping[str, pint.Quanti
         raise ValueError(f"cannot evaluate {text!r}: {exc}") from exc
     if isinstance(value, bool) or not isinstance(value, int | float | pint.Quantity):
         raise ValueError(f"{text!r} does not evaluate to a number")
-    return value
+    return _checked(value, text)
+
+
+def _checked(value: pint.Quantity | float, text: str) -> pint.Quantity | float:
+    """``value`` with a finite, real magnitude (a plain number as a float)."""
+    if isinstance(value, pint.Quantity):
+        finite(_real(value).magnitude, text)
+        return value
+    return finite(_real(value), text)
 
 
 def _si(value: pint.Quantity | float) -> float:

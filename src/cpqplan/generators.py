@@ -8,14 +8,21 @@ physics; its minimal plan grows linearly with n.
 
 from __future__ import annotations
 
+from . import arguments
+from .errors import ArgumentError
 from .model.spec import Constraint, Model, Quantity, Rule, Scenario
 
 FLOW = [{"zero": 0}, {"max": 10}]
+# the most tanks a cascade has: 3001 quantities, a 0.65 MiB file (a third of the most a model file may hold,
+# MAX_MODEL_BYTES) made in ~3 s and ~170 MB; beyond, the generator and loading grow without use
+MAX_TANKS = 1000
 
 
 def tanks(n: int, *, quantitative: bool = False) -> Model:
-    if n < 1:
-        raise ValueError("a cascade needs at least one tank")
+    """The cascade of ``n`` tanks (1 to MAX_TANKS; else an ArgumentError naming ``n``)."""
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_TANKS:
+        raise ArgumentError(f"a cascade has 1 to {MAX_TANKS} tanks, not {n!r}", field="n")
+    arguments.flag("quantitative", quantitative)
     quantities = {"inflow": Quantity(name="inflow", landmarks=FLOW, control=True)}
     rules = []
     for i in range(1, n + 1):

@@ -30,10 +30,12 @@ from typing import Any
 
 from .arguments import positive, whole
 from .errors import ArgumentError
-from .execute import Policy, Rollout, derive_policy, execute
+from .execute import Rollout
 from .model.problem import Problem, load_problem
 from .plan import Plan
 from .refine import Refinement, optimal_values, refine_or_reason
+from .robot.executor import execute
+from .robot.policy import Policy, derive_policy
 from .shipped import resolve_model
 from .solve import PlanResult, solve
 from .status import Status
@@ -86,6 +88,8 @@ class RunReport:
             "model": self.model, "scenario": self.scenario, "plan_status": self.status.value,
             "plan_length": plan.length if plan else None, "actions": len(plan.actions()) if plan else None,
             "simulated": self.simulated, "success": self.success,
+            "episode_return": None if self.rollout is None else self.rollout.metrics.get("episode_return"),
+            "trials": None if self.learning is None else self.learning.trials,
             "stages_s": {k: round(v, 3) for k, v in self.stages.items()}}
         if plan is not None and plan.model.name == "negotiator_step":
             from .domains.negotiator import classify
@@ -116,8 +120,8 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     ``perturbation`` (a `cpqplan.learn.Perturbation`, or a seed for ``sample_perturbation``) executes on a
     perturbed robot (the simulated robot is not the planner's model: what the learner is for);
     ``learn_budget`` 0 turns learning off; ``video`` is ``"gif"``, ``"mp4"`` or ``"png"`` (written to ``out``)."""
+    from .plant.render import video_problem
     from .robot import simulated
-    from .robot.render import video_problem
 
     for name, value in (("workers", workers), ("max_horizon", max_horizon), ("learn_chains", learn_chains)):
         whole(name, value)
@@ -130,7 +134,11 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     tell = progress or (lambda stage, done, total: None)
     path, source = resolve_model(str(model))
     problem = load_problem(path, scenario, overrides=dict(overrides or {}), quantitative=quantitative, source=source)
-    if not simulated(problem.model) and (perturbation is not None or video is not None):
+    if has_plant(problem.model) and perturbation is not None:
+        raise ArgumentError(f"{source} runs on its plant: section's simulation, which takes no robot perturbation",
+                            field="perturbation")
+    if not simulated(problem.model) and not has_plant(problem.model) and (perturbation is not None or
+                                                                          video is not None):
         asked = " and ".join(n for n, v in (("perturbation", perturbation), ("video", video)) if v is not None)
         raise ArgumentError(f"{source} has no simulator, so a {asked} cannot be made (the Negotiator models "
                             "have one)", field=asked.split()[0])
@@ -142,8 +150,12 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     tell("plan", 1, 1)
     if result.plan is not None:
         _refine(report)
-        _simulate(report, perturbation=perturbation, learn_budget=learn_budget, learn_chains=learn_chains,
-                  max_time=max_time, video=video, out=out, tell=tell)
+        if has_plant(problem.model):
+            _simulate_plant(report, path.parent, learn_budget=learn_budget, learn_chains=learn_chains,
+                            max_time=max_time, video=video, out=out, tell=tell)
+        else:
+            _simulate(report, perturbation=perturbation, learn_budget=learn_budget, learn_chains=learn_chains,
+                      max_time=max_time, video=video, out=out, tell=tell)
     if out is not None:
         tell("report", 0, 1)
         began = time.perf_counter()
@@ -159,6 +171,56 @@ def _refine(report: RunReport) -> None:
     report.stages["refine"] = time.perf_counter() - began
 
 
+def has_plant(model: Any) -> bool:
+    """Does the model declare its own simulation (a ``plant:`` section) for the generic executor?"""
+    return model.spec.plant is not None
+
+
+def _recording(video: str | None, out: str | Path | None) -> Path | None:
+    """Where this run's video goes (None: none asked for); an earlier run's recording there is removed first, so
+    only one made now stands in the report."""
+    record = None if video is None or out is None else Path(out) / f"climb.{video}"
+    if record is not None and record.name in earlier_report_files(Path(out)):
+        record.unlink()
+    return record
+
+
+def _simulate_plant(report: RunReport, base: Path, *, learn_budget: int, learn_chains: int, max_time: float,
+                    video: str | None, out: str | Path | None, tell: Progress) -> None:
+    """Execute (and learn) on the model's own plant through the generic executor (`cpqplan.execute.loop`)."""
+    from .execute.loop import run_plan
+    from .execute.setpoints import derive_plant_policy
+    from .plant import build_plant
+
+    plan, problem = report.plan, report.problem
+    report.simulated = True
+    plant = build_plant(problem.model, base=base, seed=0)
+    report.policy = derive_plant_policy(plan, plant.command_range, values=optimal_values(report.refinement))
+    record = report.video = _recording(video, out)
+    tell("execute", 0, 1)
+    began = time.perf_counter()
+    goal_return = problem.model.spec.plant.success_return
+    report.first_rollout = report.rollout = run_plan(plan, problem, plant, policy=report.policy, max_time=max_time,
+                                                     success_return=goal_return, record=record)
+    report.stages["execute"] = time.perf_counter() - began
+    tell("execute", 1, 1)
+    if not report.rollout.success and learn_budget > 0:
+        from .learn.plant_learning import learn_plant
+
+        tell("learn", 0, learn_budget)
+        began = time.perf_counter()
+        report.learning = learn_plant(plan, problem, base=base, policy=report.policy, budget=learn_budget,
+                                      chains=learn_chains, max_time=max_time,
+                                      on_trial=lambda trial: tell("learn", trial.trial, learn_budget))
+        report.stages["learn"] = time.perf_counter() - began
+        report.policy = report.learning.policy()
+        tell("execute", 0, 1)
+        plant.reset(0)
+        report.rollout = run_plan(plan, problem, plant, policy=report.policy, max_time=max_time,
+                                  success_return=goal_return, record=record)
+        tell("execute", 1, 1)
+
+
 def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_chains: int,
               max_time: float, video: str | None, out: str | Path | None, tell: Progress) -> None:
     from .robot import RobotParams, simulated
@@ -170,13 +232,11 @@ def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_
     report.policy = derive_policy(plan, values=optimal_values(report.refinement))
     robot = RobotParams.from_model(problem.model)
     if perturbation is not None:
-        from .learn import sample_perturbation
+        from .robot.perturb import sample_perturbation
 
         p = sample_perturbation(perturbation) if isinstance(perturbation, int) else perturbation
         robot, report.perturbation = p.apply(robot), p.as_dict()
-    record = report.video = None if video is None or out is None else Path(out) / f"climb.{video}"
-    if record is not None and record.name in earlier_report_files(Path(out)):
-        record.unlink()  # an earlier run's: only a recording made now may stand in the report
+    record = report.video = _recording(video, out)
     tell("execute", 0, 1)
     began = time.perf_counter()
     report.first_rollout = report.rollout = execute(plan, problem, params=robot, max_time=max_time,
@@ -184,7 +244,7 @@ def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_
     report.stages["execute"] = time.perf_counter() - began
     tell("execute", 1, 1)
     if not report.rollout.success and learn_budget > 0:
-        from .learn import learn
+        from .robot.learning import learn
 
         tell("learn", 0, learn_budget)
         began = time.perf_counter()
@@ -198,16 +258,24 @@ def _simulate(report: RunReport, *, perturbation: Any, learn_budget: int, learn_
         tell("execute", 1, 1)
 
 
+def _target(t: Any) -> dict[str, Any]:
+    return {"quantity": t.name, "magnitude": t.magnitude, "value": t.value}
+
+
 def policy_dict(policy: Policy) -> dict[str, Any]:
     """The executed policy as JSON: per action its set-points, end condition and time bounds."""
     actions = []
     for a in policy.actions:
         record = asdict(a)
-        record["targets"] = [{"quantity": t.name, "magnitude": t.magnitude, "value": t.value} for t in a.targets]
-        record["arrive"] = [{"quantity": x.name, "value": x.value} for x in a.arrive]
+        if hasattr(a, "stages"):
+            record["stages"] = [[_target(t) for t in stage] for stage in a.stages]
+        else:
+            record["targets"] = [_target(t) for t in a.targets]
+        if hasattr(a, "arrive"):
+            record["arrive"] = [{"quantity": x.name, "value": x.value} for x in a.arrive]
         actions.append({k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in record.items()})
-    return {"format": "cpqplan.policy", "position": policy.position, "speed": policy.speed_quantity,
-            "actions": actions}
+    return {"format": "cpqplan.policy", "position": getattr(policy, "position", None),
+            "speed": getattr(policy, "speed_quantity", None), "actions": actions}
 
 
 def markdown(report: RunReport) -> str:

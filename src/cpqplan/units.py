@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import math
 import re
 from functools import cache
 
 import pint
 
-_NUMBER_WITH_UNIT = re.compile(r"^\s*([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)\s*([A-Za-z_°][\w/*^ .°]*)?\s*$")
+# a number (not followed by an exponent it failed to take, as in ``1e308*10``) and an optional unit
+_NUMBER_WITH_UNIT = re.compile(r"^\s*([-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?)(?![eE][-+]?\d)"
+                               r"\s*([A-Za-z_°][\w/*^ .°]*)?\s*$")
 
 
 @cache
@@ -22,13 +25,26 @@ def unit(name: str) -> pint.Unit:
         return registry().dimensionless
     try:
         return registry().Unit(name)
-    except (pint.UndefinedUnitError, AttributeError, ValueError, TypeError) as exc:
+    except Exception as exc:  # pint's parser fails on bad text with TokenError, AssertionError, KeyError, ...
         raise ValueError(f"unknown unit {name!r}") from exc
 
 
 def si_factor(target: pint.Unit) -> float:
     """The SI base-unit value of one ``target`` (0.01 for cm, pi/180 for deg)."""
     return float(registry().Quantity(1, target).to_base_units().magnitude)
+
+
+def finite(number: float | int, text: str) -> float:
+    """``number`` as a float, if it is finite (``text`` shows it in the message): NaN, infinity and an overflow
+    (``1e999``, an integer too large for a float) are refused."""
+    try:
+        value = float(number)
+    except OverflowError:
+        value = math.inf
+    if not math.isfinite(value):
+        shown = text if len(text) <= 40 else f"{text[:30]}... ({len(text)} characters)"
+        raise ValueError(f"{shown} is not a finite number (NaN, infinite, or too large)")
+    return value
 
 
 def looks_like_quantity(text: str) -> bool:
@@ -46,15 +62,13 @@ def parse_quantity(text: str) -> pint.Quantity:
 
 
 def magnitude_in(value: pint.Quantity | float, target: pint.Unit) -> float:
-    """The magnitude of ``value`` in ``target`` units; a bare number is taken to be in ``target``."""
+    """The magnitude of ``value`` in ``target`` units, finite; a bare number is taken to be in ``target``."""
     if not isinstance(value, pint.Quantity):
-        return float(value)
-    if value.dimensionless and not target.dimensionality:
-        return float(value.to(target).magnitude)
-    if value.dimensionless:
+        return finite(value, str(value))
+    if value.dimensionless and target.dimensionality:
         # a dimensionless result in a quantity with a unit: the number is meant in that unit
-        return float(value.magnitude)
+        return finite(value.magnitude, str(value.magnitude))
     try:
-        return float(value.to(target).magnitude)
+        return finite(value.to(target).magnitude, f"{value:~P} in {target:~P}")
     except pint.DimensionalityError as exc:
         raise ValueError(f"{value:~P} cannot be converted to {target:~P}") from exc

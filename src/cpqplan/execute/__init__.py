@@ -1,34 +1,32 @@
-"""Closed-loop execution of plans on the simulated Negotiator (docs/execution.md).
+"""Closed-loop execution of plans on a plant (docs/execution.md).
 
-``abstraction`` (observation -> qualitative state), ``policy`` (plan -> per-action set-points and end
-conditions), ``matching`` (end conditions and the goal on observed states), ``skills`` (generic low-level skills
-and which one runs), ``executor`` (the control loop, failure detection), ``rollout`` (the record, CSV/JSON/plot).
+``abstraction`` (observation -> qualitative state), ``targets`` (end conditions, a plan state's numbers),
+``matching`` (end conditions and the goal on observed states), ``derived`` (quantities no sensor gives),
+``setpoints`` (plan -> the generic per-action policy), ``feedback`` (a control's effect, from the model),
+``loop`` (the generic executor over a `cpqplan.plant.Plant`), ``rollout`` (the record, CSV/JSON/plot). The
+Negotiator's own executor, policy and skills live with its simulator (`cpqplan.robot.executor`).
 """
 
 from .abstraction import Abstraction, magnitude_index, numeric_landmarks
-from .executor import execute
+from .loop import run_plan
 from .matching import goal_holds, matches, unmet
-from .policy import ActionPolicy, Arrive, Policy, Target, derive_policy, timed_segments
 from .rollout import Impact, Rollout
-from .skills import FlipperServo, SkillChooser, TipWatch
+from .setpoints import Hold, PlantAction, PlantPolicy, derive_plant_policy
+from .targets import Target
 
 __all__ = [
     "Abstraction",
-    "ActionPolicy",
-    "Arrive",
-    "FlipperServo",
+    "Hold",
     "Impact",
-    "Policy",
+    "PlantAction",
+    "PlantPolicy",
     "Rollout",
-    "SkillChooser",
     "Target",
-    "TipWatch",
-    "derive_policy",
-    "execute",
+    "derive_plant_policy",
     "goal_holds",
     "magnitude_index",
     "matches",
     "numeric_landmarks",
-    "timed_segments",
+    "run_plan",
     "unmet",
 ]

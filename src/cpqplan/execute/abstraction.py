@@ -7,7 +7,6 @@ Why bands: a simulated quantity never sits *exactly* on a landmark (the contact 
 - lengths (cm): 0.3 cm, a few mm: the robot's contact softness is ~0.002 cm, its chatter in skid turns ~0.02 cm,
   and at the top track speed (10 cm/s) P moves 0.1 cm per 10 ms control tick, so a band is never jumped over;
 - angles (deg): 1.5 deg (pitch chatter is ±0.03 deg; the flipper servo sags ~1 deg under load);
-- heading hd (deg): 2 deg (a skid turn overshoots by ~1 deg);
 - velocity v (cm/s): 0.5 cm/s (5% of v_max).
 
 A quantity that a model function ties to another measured one (sby = -L sin(theta_b)) gets, at each landmark
@@ -36,35 +35,48 @@ import math
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..model import constraints as C
 from ..model.compiled import CompiledModel, compile_model
 from ..model.quantity import Quantity
+from ..units import registry, unit
 from .derived import Derived
 
 State = tuple[tuple[int, int], ...]
 
 LENGTH_BAND = 0.3  # cm
 ANGLE_BAND = 1.5  # deg
-HEADING_BAND = 2.0  # deg
 SPEED_BAND = 0.5  # cm/s
 RATE_FACTOR = 3.0  # rate dead band = RATE_FACTOR * band per second (lengths: 0.9 cm/s)
 WINDOW = 0.1  # s, finite-difference window for directions
+LENGTH_BAND_Q = registry().Quantity(LENGTH_BAND, "cm")
+SPEED_BAND_Q = registry().Quantity(SPEED_BAND, "cm/s")
+ANGLE_BAND_Q = registry().Quantity(ANGLE_BAND, "deg")
+ANGULAR_SPEED_BAND_Q = registry().Quantity(SPEED_BAND, "deg/s")
+COARSE_SHARE = 8  # a band from the resolution is at most this share of the narrowest interval between landmarks
 DERIVED_BAND = 1e-6  # in the quantity's unit: a quantity computed from snapped inputs (derived.py) is exact
 
 
 def default_band(qty: Quantity) -> float:
-    """The tolerance band of a quantity from its unit (module docstring)."""
-    unit = qty.unit.replace(" ", "").lower()
-    if qty.name == "hd":
-        return HEADING_BAND
-    if unit in ("deg", "degree", "degrees"):
-        return ANGLE_BAND
-    if "/s" in unit or "/second" in unit or unit.endswith("/s"):
-        return SPEED_BAND
-    if unit in ("cm", "centimeter", "m", "mm"):
-        return LENGTH_BAND * {"cm": 1.0, "centimeter": 1.0, "m": 0.01, "mm": 10.0}[unit]
-    return max(qty.resolution, 1e-6) * 3
+    """The tolerance band of a quantity from its unit (module docstring), in that unit: a length's, a speed's or
+    an angle's band converted; any other kind three resolution steps, but at most an eighth of the narrowest
+    interval (a coarse resolution must not swallow an interval)."""
+    try:
+        own = unit(qty.unit)
+    except ValueError:
+        own = None
+    if own is not None:
+        for band in (LENGTH_BAND_Q, SPEED_BAND_Q, ANGLE_BAND_Q, ANGULAR_SPEED_BAND_Q):
+            if own.dimensionality == band.units.dimensionality and _is_angle(own) == _is_angle(band.units):
+                return float(band.to(own).magnitude)
+    gaps = [b - a for a, b in itertools.pairwise(v for v in qty.values if v is not None and math.isfinite(v))]
+    return min([max(qty.resolution, 1e-6) * 3, *(g / COARSE_SHARE for g in gaps if g > 0)])
+
+
+def _is_angle(u: Any) -> bool:
+    """pint counts angles as dimensionless: tell them apart by the unit's name."""
+    return any(name in str(u) for name in ("radian", "degree", "turn", "revolution"))
 
 
 def numeric_landmarks(model: CompiledModel) -> dict[str, tuple[float, ...]]:
@@ -84,6 +96,8 @@ def numeric_landmarks(model: CompiledModel) -> dict[str, tuple[float, ...]]:
             if value is None and reference is not None and reference.quantity(q.name).has_landmark(name):
                 ref = reference.quantity(q.name)
                 value = ref.values[ref.landmark_index(name)]
+            if value is None and q.infinite(len(values)):
+                value = -math.inf if len(values) == 0 else math.inf  # minf first, inf last
             values.append(math.nan if value is None else float(value))
         out[q.name] = tuple(values)
     return out
@@ -165,7 +179,7 @@ class Abstraction:
     landmarks: dict[str, tuple[float, ...]] = field(default_factory=dict)
     rounded: dict[str, float] = field(default_factory=dict)  # height quantity -> radius of its rounded end (cm)
     widths: dict[str, dict[int, float]] = field(default_factory=dict)  # wider bands at some landmarks (module doc)
-    pitch: str = "theta_b"
+    pitch: str | None = None  # the quantity a rounded end's reading tilts with (module docstring)
     _rates: dict[str, RateEstimator] = field(default_factory=dict, repr=False)
     _derived: Derived | None = field(default=None, repr=False)
     rates: dict[str, float] = field(default_factory=dict)
@@ -217,7 +231,7 @@ class Abstraction:
 
     def _tilt(self, obs: Mapping[str, float]) -> float:
         """1 - cos(pitch): how far a rounded end's reading sits above its contact, per cm of radius."""
-        return 1.0 - math.cos(math.radians(obs.get(self.pitch, 0.0)))
+        return 0.0 if self.pitch is None else 1.0 - math.cos(math.radians(obs.get(self.pitch, 0.0)))
 
     def reset(self) -> None:
         for est in self._rates.values():

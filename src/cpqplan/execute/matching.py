@@ -20,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Collection, Mapping, Sequence
 
 from .abstraction import State
-from .policy import Target
+from .targets import Target
 
 
 def target_met(target: Target, observed: int) -> bool:

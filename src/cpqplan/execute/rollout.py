@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -12,6 +13,9 @@ from typing import Any
 import numpy as np
 
 from ..writing import atomic, save_figure, write_text
+
+Panel = tuple[str, list[tuple[str, str]], list[tuple[str, str]]]  # (y label, [(series, legend)], [(reference, label)])
+MAX_PANELS = 8
 
 
 @dataclass
@@ -44,7 +48,9 @@ class Rollout:
     references: dict[str, float] = field(default_factory=dict)  # x_step, h_step, x_goal (cm)
     last_action: int = 0
     skills: list[str] = field(default_factory=list)  # skill names, index = series["skill"]
-    policy: Any = None  # the executed `cpqplan.execute.Policy`: the set-points the robot was commanded
+    policy: Any = None  # the executed policy: the set-points the plant was commanded
+    metrics: dict[str, Any] = field(default_factory=dict)  # the plant's figures of the run (an episode return)
+    panels: Sequence[Panel] = ()  # what `plot` draws (the executor's choice; default: every recorded quantity)
 
     @property
     def peak_impact(self) -> float:
@@ -62,7 +68,7 @@ class Rollout:
             "last_action": self.last_action, "peak_pitch_deg": round(self.peak_pitch, 2),
             "peak_roll_deg": round(self.peak_roll, 2), "peak_impact_m_s": round(self.peak_impact, 4),
             "peak_drop_speed_m_s": round(self.peak_drop_speed, 4), "wall_time_s": round(self.wall_time, 3),
-            "realtime_factor": round(self.realtime_factor, 1),
+            "realtime_factor": round(self.realtime_factor, 1), **self.metrics,
         }
 
     # --- files ------------------------------------------------------------------------------------
@@ -92,7 +98,7 @@ class Rollout:
         return write_text(path, json.dumps(data, indent=1))
 
     def plot(self, path: str | Path) -> Path:
-        """x, heights, pitch and flipper angle against time; action starts as vertical lines."""
+        """The ``panels`` (default: one per recorded quantity) against time; action starts as vertical lines."""
         import matplotlib
 
         matplotlib.use("Agg")
@@ -101,14 +107,9 @@ class Rollout:
         path = Path(path)
         s, ref = self.series, self.references
         t = s["t"]
-        fig, axes = plt.subplots(4, 1, figsize=(10, 10), sharex=True)
-        panels = [
-            ("x (cm)", [("pos_x", "P"), ("pos_bx", "B"), ("pos_fx", "T")],
-             [("x_step", "x_step"), ("x_goal", "x_goal")]),
-            ("height (cm)", [("pos_y", "P"), ("pos_by", "B"), ("pos_fy", "T")], [("h_step", "h_step")]),
-            ("pitch theta_b (deg)", [("theta_b", "theta_b")], []),
-            ("flipper theta_f (deg)", [("theta_f", "theta_f"), ("flipper_cmd", "command")], []),
-        ]
+        panels = self.panels or [(k, [(k, k)], []) for k in s if k not in ("t", "action", "skill")][:MAX_PANELS]
+        fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.5 * len(panels)), sharex=True, squeeze=False)
+        axes = axes[:, 0]
         for ax, (label, lines, hlines) in zip(axes, panels, strict=True):
             for key, name in lines:
                 if key in s:
@@ -126,6 +127,8 @@ class Rollout:
             ax.grid(alpha=0.3)
         axes[-1].set_xlabel("t (s)")
         outcome = "success" if self.success else f"failed: {self.reason}"
-        axes[0].set_title(f"{outcome}; peak pitch {self.peak_pitch:.1f} deg, peak impact {self.peak_impact:.2f} m/s")
+        figures = {**self.metrics} or {"peak pitch (deg)": round(self.peak_pitch, 1),
+                                       "peak impact (m/s)": round(self.peak_impact, 2)}
+        axes[0].set_title(f"{outcome}; " + ", ".join(f"{k.replace('_', ' ')} {v:g}" for k, v in figures.items()))
         fig.tight_layout()
         return save_figure(fig, path, dpi=90)

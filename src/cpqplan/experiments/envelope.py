@@ -183,7 +183,7 @@ def _try(context: dict[str, Any], robots: Sequence[Robot], approach: int, height
          probe_from: float | None = None) -> list[Cell]:
     """The cells of one plan (``report``, a `ClimbReport`) tried on each robot: the refined policy, then the
     learner within the budget."""
-    from ..learn import learn
+    from ..robot.learning import learn
 
     problem, plan = report.problem, report.plan
     seconds = report.plan_seconds

@@ -32,8 +32,9 @@ from ..climb import ClimbReport, plan_climb
 from ..domains.negotiator import Thresholds, classify
 from ..errors import ArgumentError, DataFileError
 from ..jobs import make_executor
-from ..learn import learn, sample_perturbation
 from ..robot import RobotParams
+from ..robot.learning import learn
+from ..robot.perturb import sample_perturbation
 from ..writing import save_figure, write_text
 
 ARMS = ("plan", "none")

@@ -19,9 +19,11 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from lark import Lark, Transformer, UnexpectedInput, v_args
+from lark import Lark, Transformer, Tree, UnexpectedInput, v_args
 
 from ..errors import ModelError
+from ..jsonfile import MAX_NESTING, read_text, too_deep
+from ..model.loader import MAX_MODEL_BYTES
 from ..model.spec import Constraint, Forbidden, Model, Options, Quantity, Rule, Scenario
 
 GRAMMAR = r"""
@@ -75,16 +77,25 @@ def _parser() -> Lark:
 
 
 def read_facts(path: Path) -> list[tuple[Term, int | None]]:
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ModelError(f"cannot read the file: {exc.strerror}", source=str(path)) from exc
+    text = read_text(path, MAX_MODEL_BYTES, ModelError)
     try:
         tree = _parser().parse(text)
     except UnexpectedInput as exc:
         raise ModelError("cannot parse the ASPQSIM facts", source=str(path),
                          field=f"line {exc.line}, column {exc.column}") from exc
+    if _depth(tree) > MAX_NESTING:  # the transformer, Term's str and hash all recurse
+        raise too_deep(ModelError, str(path))
     return _ToTerms().transform(tree)
+
+
+def _depth(tree: Tree) -> int:
+    """How deep the parse tree nests (measured without recursion)."""
+    deepest, stack = 0, [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in node.children if isinstance(child, Tree))
+    return deepest
 
 
 KNOWN = {"qvar": 1, "landmark": 2, "adjacent_landmark": 3, "landmark_value": 3, "control": 1, "discrete": 1,
@@ -276,7 +287,13 @@ def import_aspqsim(db: str | Path, goals: str | Path) -> Model:
     imp = _Importer(Path(db), Path(goals))
     rules, forbidden = imp.rules()
     quantities = imp.quantities()
+    if not quantities:
+        raise ModelError("declares no quantities (no qvar facts): is it an ASPQSIM db file?", source=str(db),
+                         field="qvar")
     scenario = imp.scenario(set(quantities))
+    if not scenario.goal:
+        raise ModelError("states no goal (no goal facts): is it an ASPQSIM goals file?", source=str(goals),
+                         field="goal")
     return Model(name=imp.name, doc=f"imported from ASPQSIM facts {Path(db).name} and {Path(goals).name}",
                  quantities=quantities, rules=rules, forbidden=forbidden,
                  scenarios={"goal": scenario}, default_scenario="goal")

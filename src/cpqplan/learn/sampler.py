@@ -39,7 +39,6 @@ from ..arguments import positive, whole
 from ..errors import ArgumentError, DataFileError
 from ..jsonfile import read_json
 from ..writing import write_text
-from .reward import reward_parts
 from .space import PolicySpace
 
 TEMPERATURE = 5.0
@@ -55,66 +54,12 @@ class Evaluation:
     success: bool
     reason: str
     last_action: int
-    reached: float  # cm, largest pos_x
+    reached: float  # how far the rollout got (the executor's own measure: the Negotiator's largest x, cm)
     time_to_goal: float | None
     peak_pitch: float
     peak_impact: float
     sim_time: float
     wall_time: float
-
-
-# --------------------------------------------------------------------------- evaluation of rollouts
-
-def _evaluate(ctx: dict[str, Any], x: Sequence[float]) -> Evaluation:
-    """One trial: the rollout of ``x``'s policy (a job for `cpqplan.jobs`; ``ctx`` is the evaluator's context)."""
-    from ..execute import execute
-
-    space: PolicySpace = ctx["space"]
-    began = time.perf_counter()
-    rollout = execute(ctx["plan"], ctx["problem"], policy=space.policy(x), params=ctx["robot"],
-                      max_time=ctx["max_time"])
-    parts = reward_parts(rollout, n_actions=len(space.base), x0=ctx["x0"], x_goal=ctx["x_goal"],
-                         max_time=ctx["max_time"], timed=space.base.timed)
-    pos = rollout.series.get("pos_x")
-    return Evaluation(parts.total, bool(rollout.success), rollout.reason, int(rollout.last_action),
-                      float(pos.max()) if pos is not None and len(pos) else ctx["x0"], rollout.time_to_goal,
-                      float(rollout.peak_pitch), float(rollout.peak_impact), float(rollout.duration),
-                      time.perf_counter() - began)
-
-
-class RolloutEvaluator:
-    """Evaluates parameter vectors by closed-loop rollouts through a `cpqplan.jobs` executor: in this process
-    (``workers=1``), in local processes, or on Dask (``executor="dask"``, ``scheduler``).
-
-    The context (plan, problem, space, robot) goes to each worker once and is kept there for every later
-    rollout (plans, problems and `RobotParams` pickle)."""
-
-    def __init__(self, plan: Any, problem: Any, space: PolicySpace, robot: Any, *, max_time: float = 60.0,
-                 workers: int = 1, executor: str = "processes", scheduler: str | None = None) -> None:
-        from ..jobs import make_executor
-
-        self.context = {"plan": plan, "problem": problem, "space": space, "robot": robot, "max_time": max_time,
-                        "x0": robot.x0 * 100, "x_goal": robot.x_goal * 100}
-        self.jobs = make_executor(executor, workers=workers, scheduler=scheduler, context=self.context)
-        self.evaluations = 0
-
-    @property
-    def parallel(self) -> bool:
-        return self.jobs.parallel
-
-    def __call__(self, xs: Sequence[Sequence[float]]) -> list[Evaluation]:
-        xs = [list(map(float, x)) for x in xs]
-        self.evaluations += len(xs)
-        return self.jobs.map(_evaluate, xs)
-
-    def close(self) -> None:
-        self.jobs.close()
-
-    def __enter__(self) -> RolloutEvaluator:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 # --------------------------------------------------------------------------- the sampler

@@ -14,14 +14,14 @@ from typing import Any
 import pint
 
 from ..errors import ModelError
-from ..expressions import FloatFunction, UnitFunction, evaluate
+from ..expressions import FloatFunction, UnitFunction, Unresolved, evaluate
 from ..semantics.envelope import envelope_forms
 from ..units import magnitude_in, registry, unit
 from . import conditions
 from . import constraints as C
-from .quantity import Quantity
+from .quantity import MAX_GRID, Quantity
 from .spec import Model as ModelSpec
-from .spec import Value
+from .spec import Value, name_problem
 
 
 @dataclass
@@ -88,19 +88,24 @@ class _Problems:
     def __init__(self) -> None:
         self.items: list[str] = []
 
-    def add(self, path: str, reason: str) -> None:
-        self.items.append(f"{path}: {reason}")
+    def add(self, path: str, reason: str | ValueError) -> None:
+        """Record a problem; an ``Unresolved`` one is skipped (the parameter it names has its own)."""
+        if not isinstance(reason, Unresolved):
+            self.items.append(f"{path}: {reason}")
 
 
 def evaluate_parameters(spec: ModelSpec, overrides: Mapping[str, Value], problems: _Problems,
-                        source: str | None = None) -> dict[str, pint.Quantity]:
-    values: dict[str, pint.Quantity] = {}
+                        source: str | None = None) -> dict[str, pint.Quantity | None]:
+    """The parameters' values (None where a value fails: its problem is recorded)."""
+    values: dict[str, pint.Quantity | None] = {}
     for name in overrides:
         if name not in spec.parameters:
             known = ", ".join(spec.parameters) or "none"
             problems.add(f"set.{name}", f"unknown parameter (parameters: {known})")
     for name, param in spec.parameters.items():
         path = f"parameters.{name}"
+        if (bad := name_problem(name, "parameter")) is not None:
+            problems.add(path, bad)
         raw = overrides.get(name, param.default)
         try:
             value = evaluate(raw, values)
@@ -114,9 +119,8 @@ def evaluate_parameters(spec: ModelSpec, overrides: Mapping[str, Value], problem
                 value = registry().Quantity(magnitude_in(value, target), target)
             values[name] = value
         except ValueError as exc:
-            where = f"set.{name}" if name in overrides else path
-            problems.add(where, str(exc))
-            values[name] = registry().Quantity(math.nan)  # keeps later fields from reporting it again
+            problems.add(f"set.{name}" if name in overrides else path, exc)
+            values[name] = None
     return values
 
 
@@ -153,7 +157,7 @@ def compile_model(spec: ModelSpec, overrides: Mapping[str, Value] | None = None,
             try:
                 compiled.append(_compile_constraint(con, quantities, index, resolver, rule.transition, params))
             except ValueError as exc:
-                problems.add(f"{path}.constraints[{j}] {con.text()}", str(exc))
+                problems.add(f"{path}.constraints[{j}] {con.text()}", exc)
         target = trules if rule.transition else rules
         target.append(C.Rule(rule.name, when, tuple(compiled), rule.transition))
     forbidden = []
@@ -177,12 +181,14 @@ def compile_model(spec: ModelSpec, overrides: Mapping[str, Value] | None = None,
                          tuple(costs), si, index, dict(overrides or {}))
 
 
-def _compile_quantities(spec: ModelSpec, params: dict[str, pint.Quantity],
+def _compile_quantities(spec: ModelSpec, params: dict[str, pint.Quantity | None],
                         problems: _Problems) -> tuple[tuple[Quantity, ...], tuple[float, ...]]:
     out: list[Quantity] = []
     si: list[float] = []
     for idx, (name, q) in enumerate(spec.quantities.items()):
         path = f"quantities.{name}"
+        if (bad := name_problem(name, "quantity")) is not None:
+            problems.add(path, bad)
         try:
             qunit = unit(q.unit)
         except ValueError as exc:
@@ -193,27 +199,48 @@ def _compile_quantities(spec: ModelSpec, params: dict[str, pint.Quantity],
             problems.add(f"{path}.landmarks", f"landmark {dup!r} appears twice")
         values: list[float | None] = []
         for k, lm in enumerate(q.landmarks):
-            if lm.value is None:
-                values.append(None)
-                continue
+            if (bad := name_problem(lm.name, "landmark")) is not None:
+                problems.add(f"{path}.landmarks[{k}]", bad)
             try:
-                value = magnitude_in(evaluate(lm.value, params), qunit)
-                values.append(None if math.isnan(value) else value)  # nan: a parameter already reported
+                values.append(_landmark_value(lm.value, params, qunit))
             except ValueError as exc:
-                problems.add(f"{path}.landmarks[{k}]({lm.name})", str(exc))
+                problems.add(f"{path}.landmarks[{k}]({lm.name})", exc)
                 values.append(None)
         try:
             res = magnitude_in(evaluate(q.resolution, params), qunit)
             if not res > 0:
                 raise ValueError("the resolution must be positive")
         except ValueError as exc:
-            problems.add(f"{path}.resolution", str(exc))
+            problems.add(f"{path}.resolution", exc)
             res = 1.0
         compiled = Quantity(name, tuple(names), tuple(values), q.unit, res, q.control, q.discrete, idx)
-        _check_order(compiled, path, problems)
+        if _check_grid(compiled, path, problems):
+            _check_order(compiled, path, problems)
         out.append(compiled)
         si.append(float(registry().Quantity(1.0, qunit).to_base_units().magnitude))
     return tuple(out), tuple(si)
+
+
+def _landmark_value(value: Value | None, params: Mapping[str, pint.Quantity | None], qunit: pint.Unit
+                    ) -> float | None:
+    """A landmark's value in its quantity's unit (None: no value). A literal infinity (YAML ``.inf``) is
+    kept, as it marks the landmark infinite; an expression must give a finite number."""
+    if value is None or (isinstance(value, float) and math.isinf(value)):
+        return value
+    return magnitude_in(evaluate(value, params), qunit)
+
+
+def _check_grid(q: Quantity, path: str, problems: _Problems) -> bool:
+    """Every known landmark value lies within MAX_GRID resolution units of zero (so the engines' witness
+    domains and their products stay 64-bit integers); False if one does not."""
+    fits = True
+    for k, value in enumerate(q.values):
+        if value is not None and not math.isinf(value) and abs(value / q.resolution) > MAX_GRID:
+            problems.add(f"{path}.landmarks[{k}]({q.landmarks[k]})",
+                         f"{value:g} {q.unit} is {abs(value / q.resolution):.3g} resolution units from zero, more "
+                         f"than the {MAX_GRID:.0e} the witness grid allows (choose a coarser resolution)")
+            fits = False
+    return fits
 
 
 def _check_order(q: Quantity, path: str, problems: _Problems) -> None:
@@ -313,6 +340,8 @@ def _function_of(expr: str, qx: Quantity, qy: Quantity, params: Mapping[str, pin
     for value in finite:
         try:
             slow(value)
+        except Unresolved:
+            raise
         except ValueError as exc:
             raise ValueError(f"expr {expr!r}: {exc}") from exc
     try:

@@ -10,10 +10,14 @@ import yaml
 from pydantic import ValidationError
 
 from ..errors import CpqplanError, ModelError
+from ..jsonfile import MIB, check_nesting, read_text, too_deep
 from .compiled import CompiledModel, compile_model
 from .spec import Model, Value
 
 MERGED_BY_NAME = ("parameters", "quantities", "conditions", "scenarios")
+# a model, problem or ASPQSIM file: three times tanks_1000 (0.65 MiB, the largest `cpqplan generate` makes);
+# PyYAML reads about 0.2 MiB/s, so the largest file takes ~10 s
+MAX_MODEL_BYTES = 2 * MIB
 
 
 class _UniqueKeys(yaml.SafeLoader):
@@ -38,13 +42,11 @@ _UniqueKeys.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _map
 
 def read_yaml(path: Path, source: str | None = None, *, error: type[CpqplanError] = ModelError,
               what: str = "a model file must be a YAML mapping (name:, quantities:, rules:, ...)") -> dict[str, Any]:
-    """The YAML mapping in ``path``; errors (``error``, a model error unless the file is something else)
-    name the file as ``source`` (default: the path as given), and ``what`` says what the file must hold."""
+    """The YAML mapping in ``path`` (at most MAX_MODEL_BYTES of UTF-8, nested at most MAX_NESTING deep);
+    errors (``error``, a model error unless the file is something else) name the file as ``source``
+    (default: the path as given), and ``what`` says what the file must hold."""
     source = source or str(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise error(f"cannot read the file: {exc.strerror}", source=source) from exc
+    text = read_text(path, MAX_MODEL_BYTES, error, source=source)
     try:
         data = yaml.load(text, Loader=_UniqueKeys)  # a SafeLoader
     except yaml.YAMLError as exc:
@@ -52,6 +54,9 @@ def read_yaml(path: Path, source: str | None = None, *, error: type[CpqplanError
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
         reason = getattr(exc, "problem", None) or str(exc)
         raise error(f"malformed YAML: {reason}", source=source, field=where) from exc
+    except RecursionError as exc:
+        raise too_deep(error, source) from exc
+    check_nesting(data, error, source)
     if not isinstance(data, dict):
         raise error(what, source=source)
     return data

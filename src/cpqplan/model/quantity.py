@@ -13,6 +13,9 @@ from dataclasses import dataclass, field
 INFINITE_NAMES = {"inf", "minf", "-inf", "+inf"}
 ZERO_NAMES = {"zero", "0"}
 UNBOUNDED = math.inf
+# the largest grid value (landmark value / resolution) a model may have: the engines extend an unbounded side by
+# ten spans and multiply witnesses (mult), which stays within 64-bit integers below about 3e9 per witness
+MAX_GRID = 10**8
 
 
 @dataclass(frozen=True)

@@ -7,12 +7,42 @@ A spec keeps expressions and conditions as text, so it round-trips to YAML uncha
 from __future__ import annotations
 
 import re
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_serializer, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_serializer, model_validator
+
+from .plant_spec import Plant
+
+
+def _not_bool(value: Any) -> Any:
+    """YAML's ``true`` would pass as the number 1."""
+    if isinstance(value, bool):
+        raise ValueError("a boolean is not a number: write a number, a number with a unit, or an expression")
+    return value
+
 
 Number = float | int
-Value = Number | str
+Value = Annotated[Number | str, BeforeValidator(_not_bool)]
+
+# The names the state notation (``zero..top/inc``, ``[a, b)``, ``{inc, std}``) and the condition and expression
+# languages can carry: no '..', '/', ',', brackets or spaces. NAME is the condition language's NAME token.
+NAME = r"[A-Za-z_][A-Za-z0-9_]*"
+NameKind = Literal["quantity", "parameter", "landmark"]
+_NAMES: dict[NameKind, tuple[re.Pattern[str], str]] = {
+    "quantity": (re.compile(NAME), "letters, digits and _, not starting with a digit"),
+    "parameter": (re.compile(NAME), "letters, digits and _, not starting with a digit"),
+    "landmark": (re.compile(rf"[+-]?(?:{NAME}|\d+(?:\.\d+)?)"),
+                 "letters, digits and _, not starting with a digit, or a number; a sign may lead"),
+}
+
+
+def name_problem(name: str, kind: NameKind) -> str | None:
+    """Why ``name`` cannot name a ``kind``, or None if it can."""
+    pattern, rule = _NAMES[kind]
+    if pattern.fullmatch(name):
+        return None
+    return (f"{name!r} is not a {kind} name ({rule}; '..', '/', ',', brackets and spaces mean something "
+            "in states and conditions)")
 
 CONSTRAINT_KINDS = ("M+", "M-", "sum", "minus", "mult", "deriv", "constant", "function", "require")
 ARITY = {"M+": 2, "M-": 2, "sum": 3, "minus": 2, "mult": 3, "deriv": 2, "constant": (1, 2), "function": 2}
@@ -212,7 +242,7 @@ class Cost(_Record):
 
     name: str
     when: str
-    cost: int = Field(default=1, ge=1)
+    cost: int = Field(default=1, ge=1, strict=True)
     doc: str = ""
 
 
@@ -227,7 +257,7 @@ class PathConstraints(_Record):
 class Options(_Record):
     semantics: Literal["bratko", "kuipers"] = "bratko"
     quantitative: bool = True
-    horizon: int | None = Field(default=None, ge=0)
+    horizon: int | None = Field(default=None, ge=0, strict=True)
 
 
 class Scenario(_Record):
@@ -296,6 +326,7 @@ class Model(_Record):
     costs: list[Cost] = Field(default_factory=list)
     scenarios: dict[str, Scenario] = Field(default_factory=dict)
     default_scenario: str | None = None
+    plant: Plant | None = None  # how the quantities map onto a MuJoCo simulation (plant_spec.py)
 
     @field_validator("parameters", mode="before")
     @classmethod
@@ -327,4 +358,6 @@ class Model(_Record):
             out["scenarios"] = {k: s.model_dump() for k, s in self.scenarios.items()}
         if self.default_scenario:
             out["default_scenario"] = self.default_scenario
+        if self.plant is not None:
+            out["plant"] = self.plant.model_dump(exclude_defaults=True)
         return out

@@ -276,6 +276,7 @@ class Compilation:
                 lo, hi = _domain(q)
                 row.append(self.m.new_int_var(lo, hi, f"w{t}_{q.index}"))
             self.w.append(row)
+        self._halve_witness_domains()
         for t in range(self.H + 1):
             for q in qs:
                 for mag in q.magnitudes:
@@ -317,6 +318,14 @@ class Compilation:
                     else:
                         self.m.add(self.w[t + 1][b_] <= self.w[t][b_]).only_enforce_if([both, up])
                         self.m.add(self.w[t + 1][b_] >= self.w[t][b_]).only_enforce_if([both, down])
+
+    def _halve_witness_domains(self) -> None:
+        """Once the Boolean search has fixed the states, branch on the witnesses by halving their domains.
+        CP-SAT otherwise tries an open integer at its lower bound (``w <= lb``); the mult form propagates
+        only once |w| is known within a factor of about two (its slack grows with |w|), so each conflict
+        refuted one value and a +-10^6 domain took minutes (docs/cpsat.md, "Witness search")."""
+        self.m.add_decision_strategy([w for row in self.w for w in row], cp_model.CHOOSE_FIRST,
+                                     cp_model.SELECT_LOWER_HALF)
 
     def _any(self, entries: list) -> cp_model.IntVar:
         lits = [self.and_lit(enf) if len(enf) > 1 else enf[0] for _, enf in entries]

@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from ..errors import ArgumentError
-from ..robot import RobotParams
+from .params import RobotParams
 
 FRICTION = 0.20  # relative
 COM = 0.02  # m

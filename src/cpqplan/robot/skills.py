@@ -28,7 +28,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from ..robot import Command
+from .drive import Command
 from .policy import ActionPolicy
 
 TURN_SPEED = 25.0  # cm/s per track, opposite (docs/robot.md: 6.4 s per 180 deg)

@@ -28,37 +28,17 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from ..errors import ArgumentError
+from ..execute.abstraction import Abstraction, numeric_landmarks
+from ..execute.targets import TIMEOUT_FACTOR, TIMEOUT_SLACK, Target, interval_point, plan_value
 from ..model import constraints as C
 from ..model.compiled import CompiledModel
 from ..model.quantity import Quantity
 from ..plan import Plan
-from .abstraction import Abstraction, numeric_landmarks
 
 CREEP = 5.0  # cm/s: inside an interval moving on (inc/std)
 SLOW_CREEP = 3.0  # cm/s: inside an interval slowing down (dec): the plan is about to stop
 FLIPPER_RATE = 90.0  # deg/s, nominal (the servo's rate limit in skills.py)
 TURN_RATE = 25.0  # deg/s, measured skid turn rate at 25 cm/s differential (docs/robot.md: 28 deg/s)
-TIMEOUT_FACTOR = 3.0
-TIMEOUT_SLACK = 10.0  # s
-
-
-@dataclass(frozen=True)
-class Target:
-    """One quantity of an end condition: reach magnitude ``magnitude`` (or pass it coming from ``before``)."""
-
-    name: str
-    index: int
-    magnitude: int
-    direction: int
-    before: int  # magnitude in the state before the action
-    before_direction: int
-    value: float  # numeric value of the target (witness or landmark / interval midpoint)
-    after: int | None = None  # magnitude in the plan's state after the action (None at the plan's end)
-    reach: float | None = None  # a number to reach or pass as well: the refined position inside an interval
-
-    @property
-    def direction_only(self) -> bool:
-        return self.magnitude == self.before
 
 
 @dataclass(frozen=True)
@@ -208,26 +188,6 @@ def _flipper_limits(sums: list[tuple[C.Rule, str, Quantity]], state: tuple, lms:
     return out
 
 
-def _value(plan: Plan, lms: dict[str, tuple[float, ...]], state: int, name: str,
-           values: Sequence[Mapping[str, float]] | None = None) -> float:
-    """A quantity's number at a plan state: the refined value, else the witness, else the landmark value
-    (an interval's midpoint)."""
-    if values is not None:
-        return values[state][name]
-    qty = plan.model.quantity(name)
-    if plan.witnesses is not None:
-        return qty.to_value(plan.witnesses[state][qty.index])
-    q = plan.states[state][qty.index][0]
-    values = lms[name]
-    return values[q // 2] if q % 2 == 0 else (values[q // 2] + values[q // 2 + 1]) / 2
-
-
-def _interval_point(lo: float, hi: float, direction: int, margin: float) -> float:
-    """A point inside (lo, hi) on the side ``direction`` moves to (inc: 3/4, dec: 1/4, std: 1/2)."""
-    frac = {1: 0.75, -1: 0.25, 0: 0.5}[direction]
-    return min(max(lo + frac * (hi - lo), lo + margin), hi - margin)
-
-
 def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: float = CREEP,
                   slow_creep: float = SLOW_CREEP, values: Sequence[Mapping[str, float]] | None = None) -> Policy:
     """The `Policy` of ``plan`` (module docstring); ``abstraction`` supplies bands and landmark values;
@@ -236,7 +196,7 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
     numeric = values is not None or plan.witnesses is not None
 
     def num(state: int, name: str) -> float:
-        return _value(plan, lms, state, name, values)
+        return plan_value(plan, lms, state, name, values)
 
     abstraction = abstraction or Abstraction(model)
     lms = numeric_landmarks(model)
@@ -290,7 +250,7 @@ def derive_policy(plan: Plan, abstraction: Abstraction | None = None, *, creep: 
                         flipper = ahead
                 flipper = min(max(flipper, lo + margin), hi - margin)
             else:
-                flipper = _interval_point(lo, hi, fdir, margin)
+                flipper = interval_point(lo, hi, fdir, margin)
         # --- end condition
         targets = []
         for q in model.quantities:

@@ -1,4 +1,4 @@
-"""Closed-loop execution of a plan on the simulated robot: observe, abstract, match, choose a skill, step.
+"""Closed-loop execution of a plan on the simulated Negotiator: observe, abstract, match, choose a skill, step.
 
 Every control tick (``tick`` = 10 ms = 5 physics steps of 2 ms) the executor
 
@@ -44,14 +44,19 @@ import numpy as np
 
 from ..arguments import positive
 from ..errors import ArgumentError
-from ..robot import GRAVITY, Drive, RobotParams, build_world, initial_pose, observe, simulated
-from .abstraction import Abstraction
-from .matching import goal_holds, unmet
+from ..execute.abstraction import Abstraction
+from ..execute.matching import goal_holds, unmet
+from ..execute.rollout import Impact, Rollout
+from .drive import Drive
+from .observe import observe
+from .params import GRAVITY, RobotParams, simulated
 from .policy import ActionPolicy, Policy, derive_policy
-from .rollout import Impact, Rollout
+from .scenario import initial_pose
 from .skills import FlipperServo, SkillChooser
+from .world import CAMERA, build_world
 
 TICK = 0.01  # s
+HEADING_BAND = 2.0  # deg, the abstraction's band of the heading hd
 SERVO_SHARE = 0.625  # the servo pushes with at most this share of the actuator's torque limit (50 of 80 N m)
 HOLD_SHARE = 1.0  # and holds a set-point it has reached with all of it: the robot's weight on the flippers
 # folds them at 50 N m (Approach 2's stance at 30 cm: from -123 to -170 deg)
@@ -67,6 +72,12 @@ LANDING_CONTACTS = ("touch_base_top", "touch_base_ground", "touch_base_edge")
 LANDING_WINDOW = 0.1  # s before a contact begins in which P's downward speed counts
 CONTACT_CLEAR = 0.2  # s a contact must have been absent to count as beginning again
 FALL_QUANTITIES = ("pos_y", "pos_by")
+PANELS = (  # the rollout's plot: x, heights, pitch and flipper angle
+    ("x (cm)", [("pos_x", "P"), ("pos_bx", "B"), ("pos_fx", "T")], [("x_step", "x_step"), ("x_goal", "x_goal")]),
+    ("height (cm)", [("pos_y", "P"), ("pos_by", "B"), ("pos_fy", "T")], [("h_step", "h_step")]),
+    ("pitch theta_b (deg)", [("theta_b", "theta_b")], []),
+    ("flipper theta_f (deg)", [("theta_f", "theta_f"), ("flipper_cmd", "command")], []),
+)
 ROUNDED = ("pos_y", "pos_fy", "pos_by")  # heights measured r below a roller's centre (abstraction.py)
 
 
@@ -157,6 +168,15 @@ def _check_arguments(plan: Any, problem: Any, *, values: Sequence[Mapping[str, f
                 raise ArgumentError(f"values of state {i} lack {', '.join(missing)}", field="values")
 
 
+def negotiator_abstraction(model: Any, radius: float) -> Abstraction:
+    """The abstraction of the Negotiator's observations: the heading's wider band (a skid turn overshoots by
+    about 1 deg), and heights read at rounded ends (``radius`` cm below a roller's centre) tilting with the
+    pitch."""
+    bands = {"hd": HEADING_BAND} if "hd" in model.index else {}
+    return Abstraction(model, bands=bands, rounded={n: radius for n in ROUNDED if n in model.index},
+                       pitch="theta_b")
+
+
 def _impact_limit(problem: Any) -> float:
     drop = problem.model.parameters.get("drop")
     metres = float(drop.to("m").magnitude) if drop is not None else 0.05
@@ -175,7 +195,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
     model, data = world.model, world.data()
     drive = Drive(world)
     r_cm = params.track_radius * 100
-    abstraction = abstraction or Abstraction(plan.model, rounded={n: r_cm for n in ROUNDED if n in plan.model.index})
+    abstraction = abstraction or negotiator_abstraction(plan.model, r_cm)
     policy = policy or derive_policy(plan, abstraction, values=values)
     servo = FlipperServo(kp=params.flipper_kp, torque_cap=params.flipper_torque * SERVO_SHARE,
                          hold_cap=params.flipper_torque * HOLD_SHARE)
@@ -194,9 +214,9 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
     frames: list[np.ndarray] = []
     renderer = None
     if record is not None:
-        from ..robot.render import FrameRenderer
+        from ..plant.render import FrameRenderer
 
-        renderer = FrameRenderer(model, width=480, height=320)
+        renderer = FrameRenderer(model, CAMERA, width=480, height=320)
     frame_every = max(1, round(0.1 / tick))
 
     skills: list[str] = []
@@ -304,7 +324,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         step += 1
     wall = time.perf_counter() - wall0
     if renderer is not None:
-        from ..robot.render import write_gif, write_mp4, write_sheet
+        from ..plant.render import write_gif, write_mp4, write_sheet
 
         renderer.close()
         if frames:
@@ -317,7 +337,7 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         observed_states=observed, series={k: np.asarray(v, dtype=float) for k, v in cols.items()},
         impacts=impacts, peak_pitch=peak_pitch, peak_roll=peak_roll, peak_drop_speed=peak_drop, wall_time=wall,
         references=ref, last_action=policy.actions[current].number if policy.actions else 0, skills=skills,
-        policy=policy)
+        policy=policy, panels=PANELS)
 
 
 def _anticipated_flipper(policy: Policy, current: int) -> float:

@@ -1,5 +1,5 @@
-"""Headless rendering of the simulated robot from the world's tracking camera, written as GIF, MP4 (with ffmpeg) or
-a still sheet of evenly spaced frames (PNG).
+"""Headless rendering of a MuJoCo plant from one of its cameras, written as GIF, MP4 (with ffmpeg) or a still
+sheet of evenly spaced frames (PNG).
 
 Nothing here runs unless rendering is asked for: the GL backend is chosen and MUJOCO_GL / PYOPENGL_PLATFORM are
 set only when a `FrameRenderer` is created, and `mujoco.Renderer` is not used because it fixes its backend when
@@ -23,7 +23,6 @@ import mujoco
 import numpy as np
 
 from ..writing import atomic
-from .world import CAMERA
 
 _LIBRARIES = {"osmesa": "OSMesa", "egl": "EGL"}
 
@@ -38,6 +37,11 @@ def _backends() -> list[str]:
     return [requested] if requested in _LIBRARIES else list(_LIBRARIES)
 
 
+def available_backend() -> str | None:
+    """The first headless backend whose library is installed (OSMesa before EGL), or None."""
+    return next((name for name in _backends() if ctypes.util.find_library(_LIBRARIES[name])), None)
+
+
 def video_problem(kind: str) -> str | None:
     """Why a recording of ``kind`` (gif, mp4 or png, with or without the dot) cannot be made here, or None:
     asked before any planning, so a run does not fail at its very end."""
@@ -46,7 +50,7 @@ def video_problem(kind: str) -> str | None:
         return f"{kind!r} is not a recording kind: use gif, mp4 or png"
     if kind == "mp4" and not mp4_available():
         return "mp4 needs the ffmpeg program, which is not installed: use gif"
-    if not any(ctypes.util.find_library(_LIBRARIES[name]) for name in _backends()):
+    if available_backend() is None:
         missing = ", ".join(f"lib{_LIBRARIES[name]}" for name in _backends())
         return f"no headless GL backend to render with ({missing} not found; MUJOCO_GL={os.environ.get('MUJOCO_GL')})"
     return None
@@ -73,9 +77,9 @@ def _gl_context(width: int, height: int) -> tuple[Any, str]:
 
 
 class FrameRenderer:
-    """Offscreen RGB frames of one model from a named camera (the world's side-view camera tracks the COM)."""
+    """Offscreen RGB frames of one model from a named camera."""
 
-    def __init__(self, model: mujoco.MjModel, width: int = 480, height: int = 320, camera: str = CAMERA) -> None:
+    def __init__(self, model: mujoco.MjModel, camera: str, width: int = 480, height: int = 320) -> None:
         width = min(width, model.vis.global_.offwidth)
         height = min(height, model.vis.global_.offheight)
         self.model = model
@@ -114,12 +118,12 @@ class FrameRenderer:
         self.close()
 
 
-def record(model: mujoco.MjModel, data: mujoco.MjData, seconds: float, fps: float = 20.0,
+def record(model: mujoco.MjModel, data: mujoco.MjData, seconds: float, camera: str, fps: float = 20.0,
            on_step: Callable[[mujoco.MjData], None] | None = None, width: int = 480, height: int = 320) -> list:
     """Step the simulation for ``seconds`` and return RGB frames at ``fps``; ``on_step(data)`` runs before each step."""
     frames = []
     every = max(1, round(1.0 / (fps * model.opt.timestep)))
-    with FrameRenderer(model, width, height) as renderer:
+    with FrameRenderer(model, camera, width, height) as renderer:
         frames.append(renderer.render(data))
         for k in range(round(seconds / model.opt.timestep)):
             if on_step is not None:
