@@ -3,12 +3,13 @@ section (a block on a rail; dm_control's cart-pole), their errors, and the model
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
 import pytest
 
-from cpqplan.errors import ModelError
+from cpqplan.errors import ArgumentError, ModelError
 from cpqplan.execute.feedback import influence
 from cpqplan.execute.loop import run_plan
 from cpqplan.model.loader import load_model
@@ -229,3 +230,35 @@ def test_a_suite_plant_is_dm_controls_own_task(tmp_path) -> None:
         plant.step()
     assert plant.read()["x"] > start + 10  # cm: the cart moved with the force
     assert 0 < plant.metrics()["episode_return"] < 50
+
+
+def test_a_perturbed_plant_is_heavier_and_weaker_after_every_reset(tmp_path) -> None:
+    from cpqplan.plant.perturb import PlantPerturbation
+
+    _write(tmp_path, "block.xml", BLOCK_XML)
+    plant = build_plant(load_model(_write(tmp_path, "block.yaml", BLOCK)), base=tmp_path)
+    plant.perturb(PlantPerturbation(mass=0.1, damping=0.0, force=-0.2))
+    for _ in range(2):  # a second reset does not compound the perturbation
+        plant.reset()
+        assert plant.sim.body_mass[1] == pytest.approx(1.1)
+        assert plant.command_range("force") == pytest.approx((-1.6, 1.6))
+    with pytest.raises(ArgumentError):
+        PlantPerturbation(force=0.1)  # a stronger motor is not a perturbation the learner must survive
+
+
+def test_the_pipeline_runs_a_plant_model_and_reports_it(tmp_path) -> None:
+    from cpqplan.pipeline import run
+
+    _write(tmp_path, "block.xml", BLOCK_XML)
+    model = _write(tmp_path, "block.yaml", BLOCK.replace("    options: {quantitative: false}\n", ""))
+    report = run(model, "to_mark", out=tmp_path / "out", learn_budget=3, learn_chains=1, max_time=15,
+                 perturbation=1)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["simulated"] is True and summary["success"] is report.rollout.success
+    assert summary["episode_return"] is None  # an MJCF plant has no reward
+    assert set(summary["perturbation"]) == {"mass", "damping", "force"}
+    if report.learning is not None:
+        assert summary["learning"]["count"] == 3 and summary["trials"] == report.learning.trials
+    assert {"plan.json", "policy.json", "rollout.csv", "rollout.png", "summary.md"} <= set(summary["files"])
+    policy = json.loads((tmp_path / "out" / "policy.json").read_text())
+    assert [a["number"] for a in policy["actions"]] == list(range(1, summary["actions"] + 1))

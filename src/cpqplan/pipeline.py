@@ -134,9 +134,6 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     tell = progress or (lambda stage, done, total: None)
     path, source = resolve_model(str(model))
     problem = load_problem(path, scenario, overrides=dict(overrides or {}), quantitative=quantitative, source=source)
-    if has_plant(problem.model) and perturbation is not None:
-        raise ArgumentError(f"{source} runs on its plant: section's simulation, which takes no robot perturbation",
-                            field="perturbation")
     if not simulated(problem.model) and not has_plant(problem.model) and (perturbation is not None or
                                                                           video is not None):
         asked = " and ".join(n for n, v in (("perturbation", perturbation), ("video", video)) if v is not None)
@@ -151,8 +148,8 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     if result.plan is not None:
         _refine(report)
         if has_plant(problem.model):
-            _simulate_plant(report, path.parent, learn_budget=learn_budget, learn_chains=learn_chains,
-                            max_time=max_time, video=video, out=out, tell=tell)
+            _simulate_plant(report, path.parent, perturbation=perturbation, learn_budget=learn_budget,
+                            learn_chains=learn_chains, max_time=max_time, video=video, out=out, tell=tell)
         else:
             _simulate(report, perturbation=perturbation, learn_budget=learn_budget, learn_chains=learn_chains,
                       max_time=max_time, video=video, out=out, tell=tell)
@@ -185,16 +182,23 @@ def _recording(video: str | None, out: str | Path | None) -> Path | None:
     return record
 
 
-def _simulate_plant(report: RunReport, base: Path, *, learn_budget: int, learn_chains: int, max_time: float,
-                    video: str | None, out: str | Path | None, tell: Progress) -> None:
-    """Execute (and learn) on the model's own plant through the generic executor (`cpqplan.execute.loop`)."""
+def _simulate_plant(report: RunReport, base: Path, *, perturbation: Any, learn_budget: int, learn_chains: int,
+                    max_time: float, video: str | None, out: str | Path | None, tell: Progress) -> None:
+    """Execute (and learn) on the model's own plant through the generic executor (`cpqplan.execute.loop`);
+    ``perturbation`` (a `PlantPerturbation`, or a seed to sample one) perturbs the plant."""
     from .execute.loop import run_plan
     from .execute.setpoints import derive_plant_policy
     from .plant import build_plant
+    from .plant.perturb import sample_plant_perturbation
 
     plan, problem = report.plan, report.problem
     report.simulated = True
     plant = build_plant(problem.model, base=base, seed=0)
+    if perturbation is not None:
+        p = sample_plant_perturbation(perturbation) if isinstance(perturbation, int) else perturbation
+        plant.perturb(p)
+        plant.reset(0)
+        report.perturbation = p.as_dict()
     report.policy = derive_plant_policy(plan, plant.command_range, values=optimal_values(report.refinement))
     record = report.video = _recording(video, out)
     tell("execute", 0, 1)
@@ -210,7 +214,7 @@ def _simulate_plant(report: RunReport, base: Path, *, learn_budget: int, learn_c
         tell("learn", 0, learn_budget)
         began = time.perf_counter()
         report.learning = learn_plant(plan, problem, base=base, policy=report.policy, budget=learn_budget,
-                                      chains=learn_chains, max_time=max_time,
+                                      chains=learn_chains, max_time=max_time, perturbation=plant.perturbation,
                                       on_trial=lambda trial: tell("learn", trial.trial, learn_budget))
         report.stages["learn"] = time.perf_counter() - began
         report.policy = report.learning.policy()
@@ -302,8 +306,12 @@ def markdown(report: RunReport) -> str:
         lines.append(f"| final rollout | {_rollout_text(report.rollout)} | - |")
     if report.perturbation is not None:
         p = report.perturbation
-        lines += ["", f"Robot perturbed: friction {p['friction']:+.1%}, centre of mass {100 * p['com']:+.1f} cm, "
-                      f"flipper torque {p['torque']:+.1%}."]
+        if "friction" in p:
+            lines += ["", f"Robot perturbed: friction {p['friction']:+.1%}, centre of mass {100 * p['com']:+.1f} cm, "
+                          f"flipper torque {p['torque']:+.1%}."]
+        else:
+            lines += ["", f"Plant perturbed: masses {p['mass']:+.1%}, damping {p['damping']:+.1%}, "
+                          f"force limit {p['force']:+.1%}."]
     if report.files:
         lines += ["", "Files: " + ", ".join(f"`{f}`" for f in report.files)]
     return "\n".join(lines) + "\n"

@@ -49,7 +49,7 @@ class Rollout:
     last_action: int = 0
     skills: list[str] = field(default_factory=list)  # skill names, index = series["skill"]
     policy: Any = None  # the executed policy: the set-points the plant was commanded
-    metrics: dict[str, Any] = field(default_factory=dict)  # the plant's figures of the run (an episode return)
+    metrics: dict[str, Any] = field(default_factory=dict)  # the executor's and plant's figures (peaks, a return)
     panels: Sequence[Panel] = ()  # what `plot` draws (the executor's choice; default: every recorded quantity)
 
     @property
@@ -65,10 +65,8 @@ class Rollout:
         return {
             "success": self.success, "reason": self.reason, "duration_s": round(self.duration, 3),
             "time_to_goal_s": None if self.time_to_goal is None else round(self.time_to_goal, 3),
-            "last_action": self.last_action, "peak_pitch_deg": round(self.peak_pitch, 2),
-            "peak_roll_deg": round(self.peak_roll, 2), "peak_impact_m_s": round(self.peak_impact, 4),
-            "peak_drop_speed_m_s": round(self.peak_drop_speed, 4), "wall_time_s": round(self.wall_time, 3),
-            "realtime_factor": round(self.realtime_factor, 1), **self.metrics,
+            "last_action": self.last_action, **self.metrics, "wall_time_s": round(self.wall_time, 3),
+            "realtime_factor": round(self.realtime_factor, 1),
         }
 
     # --- files ------------------------------------------------------------------------------------
@@ -127,8 +125,7 @@ class Rollout:
             ax.grid(alpha=0.3)
         axes[-1].set_xlabel("t (s)")
         outcome = "success" if self.success else f"failed: {self.reason}"
-        figures = {**self.metrics} or {"peak pitch (deg)": round(self.peak_pitch, 1),
-                                       "peak impact (m/s)": round(self.peak_impact, 2)}
-        axes[0].set_title(f"{outcome}; " + ", ".join(f"{k.replace('_', ' ')} {v:g}" for k, v in figures.items()))
+        figures = ", ".join(f"{k.replace('_', ' ')} {v:g}" for k, v in self.metrics.items())
+        axes[0].set_title(f"{outcome}; {figures}" if figures else outcome)
         fig.tight_layout()
         return save_figure(fig, path, dpi=90)

@@ -84,6 +84,7 @@ def _evaluate(ctx: dict[str, Any], x: Sequence[float]) -> Evaluation:
 
     if "plant" not in ctx:
         ctx["plant"] = build_plant(ctx["problem"].model, base=ctx["base"], seed=ctx["seed"])
+        ctx["plant"].perturb(ctx["perturbation"])
     plant = ctx["plant"]
     plant.reset(ctx["seed"])
     space: PlantSpace = ctx["space"]
@@ -103,20 +104,25 @@ def _evaluate(ctx: dict[str, Any], x: Sequence[float]) -> Evaluation:
 def learn_plant(plan: Any, problem: Any, *, base: Path | None = None, policy: PlantPolicy | None = None,
                 refinement: Any = None, values: Sequence[Mapping[str, float]] | None = None, budget: int = 200,
                 chains: int = 4, seed: int = 0, plant_seed: int = 0, with_plan: bool = True, workers: int = 1,
-                max_time: float = 60.0, on_trial: Callable[[Trial], None] | None = None) -> LearnResult:
+                max_time: float = 60.0, perturbation: Any = None,
+                on_trial: Callable[[Trial], None] | None = None) -> LearnResult:
     """Search ``plan``'s generic policy on ``problem``'s plant for a success (module docstring); ``base`` is the
-    model file's folder (an MJCF beside it), ``plant_seed`` the plant's initial-state draw for every trial."""
+    model file's folder (an MJCF beside it), ``plant_seed`` the plant's initial-state draw for every trial,
+    ``perturbation`` a `cpqplan.plant.perturb.PlantPerturbation` every trial runs on."""
     from ..jobs import make_executor
     from ..plant import build_plant
 
     whole("budget", budget)
     plant = build_plant(problem.model, base=base, seed=plant_seed)
+    plant.perturb(perturbation)
+    plant.reset(plant_seed)
     policy = policy or derive_plant_policy(plan, plant.command_range, values=values)
     space = plant_space(plan, policy, plant.command_range, with_plan=with_plan, refinement=refinement)
     plant.close()
     sampler = Sampler(space, chains=chains, seed=seed, start="policy" if with_plan else "random",
                       temperature=TEMPERATURE, step=STEP)
     context = {"plan": plan, "problem": problem, "space": space, "base": base, "seed": plant_seed,
+               "perturbation": perturbation,
                "max_time": max_time, "success_return": problem.model.spec.plant.success_return}
     jobs = make_executor("processes", workers=workers, context=context)
     try:

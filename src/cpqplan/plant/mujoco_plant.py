@@ -33,6 +33,7 @@ from ..model.compiled import CompiledModel
 from ..model.plant_spec import Plant as PlantSpec
 from ..model.plant_spec import Reading
 from ..units import magnitude_in, registry, si_factor, unit
+from .perturb import PlantPerturbation
 
 DEFAULT_TICK = 0.01  # s, the control period of an MJCF plant that does not set one
 FORCE = registry().newton.dimensionality
@@ -174,6 +175,8 @@ class MujocoPlant:
     _renderer: Any = field(default=None, repr=False)
     _ctrl: np.ndarray | None = field(default=None, repr=False)
     _commanded: dict[str, float] = field(default_factory=dict, repr=False)  # control -> last command (its unit)
+    perturbation: PlantPerturbation | None = None
+    _nominal: dict[str, np.ndarray] | None = field(default=None, repr=False)  # the unperturbed physics
 
     @property
     def units(self) -> dict[str, str]:
@@ -196,13 +199,30 @@ class MujocoPlant:
             self.env = _suite_env(self.spec, seed)
             self.env.reset()
             self.sim, self.data = self.env.physics.model.ptr, self.env.physics.data.ptr
+            self._nominal = _physics(self.sim)
         else:
             mujoco.mj_resetData(self.sim, self.data)
             for joint, value in self.spec.initial.items():
                 self.data.qpos[self.sim.jnt_qposadr[self.sim.joint(joint).id]] = value
-            mujoco.mj_forward(self.sim, self.data)
+        self._perturb_physics()
+        mujoco.mj_forward(self.sim, self.data)
         self.episode_return, self._commanded = 0.0, {}
         self._ctrl = np.zeros(self.sim.nu)
+
+    def perturb(self, perturbation: PlantPerturbation | None) -> None:
+        """Run on a perturbed plant (`cpqplan.plant.perturb`) from the next reset on; None: the nominal one."""
+        self.perturbation = perturbation
+
+    def _perturb_physics(self) -> None:
+        if self._nominal is None:
+            self._nominal = _physics(self.sim)
+        p = self.perturbation or PlantPerturbation()
+        self.sim.body_mass[:] = self._nominal["body_mass"] * (1 + p.mass)
+        self.sim.body_inertia[:] = self._nominal["body_inertia"] * (1 + p.mass)
+        self.sim.dof_damping[:] = self._nominal["dof_damping"] * (1 + p.damping)
+
+    def _force_scale(self) -> float:
+        return 1.0 + (self.perturbation.force if self.perturbation is not None else 0.0)
 
     def read(self) -> dict[str, float]:
         out: dict[str, float] = {}
@@ -227,12 +247,13 @@ class MujocoPlant:
 
     def command_range(self, control: str) -> tuple[float, float]:
         drive = self.drives[control]
-        return drive.low, drive.high
+        return drive.low * self._force_scale(), drive.high * self._force_scale()
 
     def command(self, commands: Mapping[str, float]) -> None:
         for name, value in commands.items():
             drive = self.drives[name]
-            self._commanded[name] = min(max(value, drive.low), drive.high)
+            lo, hi = self.command_range(name)
+            self._commanded[name] = min(max(value, lo), hi)
             self._ctrl[drive.actuator] = self._commanded[name] * drive.to_si / drive.gain
 
     def step(self) -> None:
@@ -264,6 +285,11 @@ class MujocoPlant:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def _physics(sim: mujoco.MjModel) -> dict[str, np.ndarray]:
+    """Copies of the arrays a perturbation scales."""
+    return {k: getattr(sim, k).copy() for k in ("body_mass", "body_inertia", "dof_damping")}
 
 
 def _suite_env(spec: PlantSpec, seed: int | None) -> Any:
@@ -308,8 +334,5 @@ def build_plant(model: CompiledModel, base: Path | None = None, seed: int | None
     if missing:
         raise _fail(model, "controls", f"control quantities without an actuator: {', '.join(missing)}")
     plant = MujocoPlant(model, spec, sim, data, spec.tick or tick, reads, drives, env=env)
-    if env is None:
-        plant.reset(seed)
-    else:
-        plant.episode_return, plant._ctrl = 0.0, np.zeros(sim.nu)
+    plant.reset(seed)
     return plant

@@ -337,7 +337,10 @@ def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_t
         observed_states=observed, series={k: np.asarray(v, dtype=float) for k, v in cols.items()},
         impacts=impacts, peak_pitch=peak_pitch, peak_roll=peak_roll, peak_drop_speed=peak_drop, wall_time=wall,
         references=ref, last_action=policy.actions[current].number if policy.actions else 0, skills=skills,
-        policy=policy, panels=PANELS)
+        policy=policy, panels=PANELS, metrics={
+            "peak_pitch_deg": round(peak_pitch, 2), "peak_roll_deg": round(peak_roll, 2),
+            "peak_impact_m_s": round(max((i.speed for i in impacts), default=0.0), 4),
+            "peak_drop_speed_m_s": round(peak_drop, 4)})
 
 
 def _anticipated_flipper(policy: Policy, current: int) -> float:
