@@ -167,17 +167,19 @@ class UnitFunction:
         return magnitude_in(value, self.y_unit)
 
 
-class FloatFunction:
-    """The same function on plain floats: parsed once, every name in SI base units, x and the result
-    scaled from and to their units. A function's envelope samples it thousands of times (a call of
-    ``UnitFunction`` costs ~0.2 ms). A bare number means "in the result's unit" to ``UnitFunction`` but
-    "in SI" here, so callers use it only where the two agree."""
+class FloatExpression:
+    """An expression of several variables on plain floats: parsed once, every name in SI base units, each
+    variable scaled from its unit and the result to ``y_unit``. Where an expression is evaluated thousands of
+    times (a function's envelope, a plant's readings every tick) a pint evaluation (~0.2 ms) is too slow. A bare
+    number means "in the result's unit" to `evaluate` but "in SI" here, so callers use it only where the two
+    agree."""
 
-    def __init__(self, expression: str, parameters: Mapping[str, pint.Quantity], variable: str,
-                 x_unit: pint.Unit, y_unit: pint.Unit) -> None:
-        self.expression, self.variable = str(expression).strip(), variable
+    def __init__(self, expression: str, parameters: Mapping[str, pint.Quantity],
+                 variables: Mapping[str, pint.Unit], y_unit: pint.Unit) -> None:
+        self.expression = str(expression).strip()
         self.names = {name: _si(value) for name, value in parameters.items()}
-        self.x_scale, self.y_scale = si_factor(x_unit), si_factor(y_unit)
+        self.scales = {name: si_factor(u) for name, u in variables.items()}
+        self.y_scale = si_factor(y_unit)
         self._parsed: tuple[simpleeval.SimpleEval, ast.AST] | None = None
 
     def __getstate__(self) -> dict:
@@ -190,10 +192,24 @@ class FloatFunction:
             return CONSTANTS[node.id]
         return _si(registry().Quantity(1, node.id))
 
-    def __call__(self, x: float) -> float:
+    def __call__(self, values: Mapping[str, float]) -> float:
         if self._parsed is None:
             evaluator = simpleeval.SimpleEval(operators=OPERATORS, functions=FUNCTIONS, names=self._resolve)
             self._parsed = (evaluator, evaluator.parse(self.expression))
         evaluator, tree = self._parsed
-        self.names[self.variable] = x * self.x_scale
+        for name, scale in self.scales.items():
+            self.names[name] = values[name] * scale
         return float(evaluator.eval("", previously_parsed=tree)) / self.y_scale
+
+
+class FloatFunction:
+    """`UnitFunction` on plain floats (a `FloatExpression` of its one variable): a function's envelope samples
+    it thousands of times."""
+
+    def __init__(self, expression: str, parameters: Mapping[str, pint.Quantity], variable: str,
+                 x_unit: pint.Unit, y_unit: pint.Unit) -> None:
+        self.expression, self.variable = str(expression).strip(), variable
+        self._float = FloatExpression(expression, parameters, {variable: x_unit}, y_unit)
+
+    def __call__(self, x: float) -> float:
+        return self._float({self.variable: x})

@@ -16,6 +16,7 @@ names. Commands: a control quantity's number (its unit) -> the actuator's output
 
 from __future__ import annotations
 
+import ast
 import math
 import os
 from collections.abc import Mapping
@@ -28,7 +29,7 @@ import numpy as np
 import pint
 
 from ..errors import ModelError
-from ..expressions import evaluate
+from ..expressions import FloatExpression, evaluate
 from ..model.compiled import CompiledModel
 from ..model.plant_spec import Plant as PlantSpec
 from ..model.plant_spec import Reading
@@ -51,7 +52,7 @@ class _Read:
     sign: int
     offset: float
     period: float | None
-    expression: str | None = None
+    expression: FloatExpression | None = None  # of earlier readings and the controls' commands
     rate_address: int | None = None  # qvel address of a joint position's rate
 
 
@@ -94,7 +95,7 @@ def _count(sim: mujoco.MjModel, kind: mujoco.mjtObj) -> int:
             mujoco.mjtObj.mjOBJ_BODY: sim.nbody, mujoco.mjtObj.mjOBJ_ACTUATOR: sim.nu}[kind]
 
 
-def _resolve_reading(model: CompiledModel, sim: mujoco.MjModel, name: str, spec: Reading) -> _Read:
+def _resolve_reading(model: CompiledModel, sim: mujoco.MjModel, name: str, spec: Reading, known: set[str]) -> _Read:
     where = f"quantities.{name}"
     if name not in model.index:
         raise _fail(model, where, f"the model has no quantity {name!r}")
@@ -115,7 +116,27 @@ def _resolve_reading(model: CompiledModel, sim: mujoco.MjModel, name: str, spec:
     if spec.body is not None:
         body = _lookup(model, sim, mujoco.mjtObj.mjOBJ_BODY, spec.body, f"{where}.body")
         return _Read(kind="xpos", address=body * 3 + "xyz".index(spec.axis or "x"), **common)
-    return _Read(kind="expression", address=-1, expression=spec.expression, **common)
+    return _Read(kind="expression", address=-1, expression=_expression(model, name, spec.expression, known), **common)
+
+
+def _expression(model: CompiledModel, name: str, text: str, known: set[str]) -> FloatExpression:
+    """An expression reading compiled to floats; every quantity it names must be read before it (or be a
+    control, read as commanded)."""
+    where = f"quantities.{name}.expression"
+    try:
+        used = {node.id for node in ast.walk(ast.parse(text, mode="eval")) if isinstance(node, ast.Name)}
+    except SyntaxError as exc:
+        raise _fail(model, where, f"cannot parse {text!r}: {exc.msg}") from exc
+    quantities = used & set(model.index)
+    if early := sorted(quantities - known):
+        raise _fail(model, where, f"{', '.join(early)} must be read before {name} (a reading above it, or a control)")
+    fn = FloatExpression(text, model.parameters, {q: unit(model.quantity(q).unit) for q in quantities},
+                         unit(model.quantity(name).unit))
+    try:
+        fn({q: 0.5 for q in quantities})  # names, units and functions resolve now, not at the first tick
+    except (ValueError, TypeError, ZeroDivisionError, OverflowError, KeyError) as exc:
+        raise _fail(model, where, f"cannot evaluate {text!r}: {exc}") from exc
+    return fn
 
 
 def _resolve_drive(model: CompiledModel, sim: mujoco.MjModel, name: str, spec: Any) -> _Drive:
@@ -233,12 +254,10 @@ class MujocoPlant:
                       "sensor": self.data.sensordata, "xpos": self.data.xpos.reshape(-1)}[r.kind]
             raw = source[r.address]
             out[r.name] = _wrap(r.sign * float(raw) + r.offset, r.period) * r.factor
+        known = {c: self._commanded.get(c, 0.0) for c in self.drives}
         for r in self.reads:
             if r.kind == "expression":
-                known = {**{c: self._commanded.get(c, 0.0) for c in self.drives}, **out}
-                names = {**self.model.parameters, **{n: registry().Quantity(v, unit(self.model.quantity(n).unit))
-                                                     for n, v in known.items()}}
-                out[r.name] = magnitude_in(evaluate(r.expression, names), unit(self.model.quantity(r.name).unit))
+                out[r.name] = r.expression({**known, **out})
         return out
 
     def rates(self) -> dict[str, float]:
@@ -327,8 +346,12 @@ def build_plant(model: CompiledModel, base: Path | None = None, seed: int | None
         except ValueError as exc:
             raise _fail(model, "mjcf", f"cannot load {spec.mjcf}: {exc}") from exc
         data, tick = mujoco.MjData(sim), spec.tick or DEFAULT_TICK
-    reads = [_resolve_reading(model, sim, name, reading) for name, reading in spec.quantities.items()]
-    reads.sort(key=lambda r: r.kind == "expression")
+    known = {name for name in spec.controls} | {n for n, r in spec.quantities.items() if r.expression is None}
+    reads = []
+    for name, reading in spec.quantities.items():
+        reads.append(_resolve_reading(model, sim, name, reading, set(known)))
+        known.add(name)
+    reads.sort(key=lambda r: r.kind == "expression")  # stable: expressions in their order, after the rest
     drives = {name: _resolve_drive(model, sim, name, act) for name, act in spec.controls.items()}
     missing = [q.name for q in model.quantities if q.control and q.name not in drives]
     if missing:
