@@ -196,7 +196,7 @@ def test_solve_refuses_arguments_it_cannot_take(kwargs, field):
     with pytest.raises(cpqplan.errors.ArgumentError) as err:
         cpqplan.solve(problem, **kwargs)
     assert err.value.field == field and err.value.exit_code == 2
-    with pytest.raises(cpqplan.errors.ArgumentError, match="solve needs a Problem"):
+    with pytest.raises(cpqplan.errors.ArgumentError, match="problem must be a Problem"):
         cpqplan.solve(cpqplan.shipped_model("bathtub"))
     with pytest.raises(cpqplan.errors.ArgumentError, match="'foo': choose one of bratko, kuipers"):
         cpqplan.load_problem(cpqplan.shipped_model("bathtub"), "fill", semantics="foo")

@@ -40,7 +40,7 @@ TOP = "top: tub_height"  # the landmark value the expression cases replace
 MODEL_EXIT, PROBLEM_EXIT, PLAN_FILE_EXIT = ModelError.exit_code, ProblemError.exit_code, PlanFileError.exit_code
 # what a command may answer with: README, "Exit codes"; 16 (INTERNAL_ERROR) is a defect, 1 an escaped exception
 DOCUMENTED_EXITS = {0, 2, 3, 4, 5, 6, 8, 10, 11, 12, 13, 14, 15}
-FAST = settings(max_examples=25, deadline=None, database=None,
+FAST = settings(max_examples=50, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 
@@ -345,8 +345,6 @@ def test_a_cascade_beyond_the_generator_limit_is_an_argument_error(n):
     assert caught.value.field == "n" and caught.value.exit_code == 2
 
 
-@pytest.mark.xfail(strict=True, reason="cli generate_cmd catches only OutputError: it must hand every "
-                                       "CpqplanError to _fail (remove this mark with that change)")
 def test_generate_beyond_the_limit_exits_2_and_writes_nothing(tmp_path):
     result = run("generate", "tanks", str(MAX_TANKS + 1), "-o", str(tmp_path / "t.yaml"))
     assert result.exit_code == 2 and f"1 to {MAX_TANKS} tanks" in text(result)
@@ -389,6 +387,11 @@ MODEL_TREES = st.one_of(TREES, st.dictionaries(st.sampled_from(SCHEMA_KEYS), TRE
 PLAN_TREES = st.one_of(TREES, mutations(PLAN_TREE))
 
 
+def as_yaml(tree: Any) -> str:
+    """``tree`` as YAML in its own key order (the order of quantities is the order of a plan's columns)."""
+    return yaml.safe_dump(tree, sort_keys=False)
+
+
 @contextmanager
 def scratch() -> Iterator[Path]:
     with tempfile.TemporaryDirectory() as folder:
@@ -420,7 +423,7 @@ def test_random_bytes_give_only_cpqplan_errors(data):
 def test_random_yaml_trees_give_a_model_or_only_cpqplan_errors(tree):
     with scratch() as folder:
         path = folder / "model.yaml"
-        path.write_text(yaml.safe_dump(tree))
+        path.write_text(as_yaml(tree))
         only_cpqplan_errors(cpqplan.load_model, path)
         only_cpqplan_errors(cpqplan.load_problem, path)
 
@@ -444,14 +447,14 @@ def listing(folder: Path) -> set[str]:
     return {str(p.relative_to(folder)) for p in folder.rglob("*")}
 
 
-@settings(max_examples=12, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=20, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.one_of(st.tuples(st.just("plan"), MODEL_TREES), st.tuples(st.just("validate"), PLAN_TREES)))
 @example(("validate", {**PLAN_TREE, "status": []}))
 def test_the_command_line_answers_random_input_with_a_documented_code_and_writes_only_its_output(case):
     command, tree = case
     with scratch() as folder:
         model = folder / "model.yaml"
-        model.write_text(yaml.safe_dump(tree if command == "plan" else TUB_TREE))
+        model.write_text(as_yaml(tree if command == "plan" else TUB_TREE))
         plan = folder / "plan.json"
         plan.write_text(json.dumps(tree))
         before = listing(folder)

@@ -462,7 +462,7 @@ def generate_cmd(
         raise typer.BadParameter(f"unknown family {family!r} (known: tanks)", param_hint="FAMILY")
     try:
         write_text(out, dump_yaml(tanks(size, quantitative=quantitative)))
-    except OutputError as exc:
+    except CpqplanError as exc:
         _fail(exc)
     console.print(f"wrote {out}", highlight=False)
 

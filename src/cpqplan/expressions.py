@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ast
 import math
+import numbers
 import operator
 import warnings
 from collections.abc import Callable, Mapping
@@ -31,9 +32,10 @@ def _real(value: pint.Quantity | float) -> pint.Quantity | float:
 
 
 def _numbers(*operands: object) -> None:
-    """Arithmetic takes numbers and quantities only: ``'a' * 10**9`` would build a gigabyte string."""
+    """Arithmetic takes numbers (NumPy's too: a plant's readings) and quantities only: ``'a' * 10**9`` would
+    build a gigabyte string."""
     for x in operands:
-        if isinstance(x, bool) or not isinstance(x, int | float | pint.Quantity):
+        if isinstance(x, bool) or not isinstance(x, numbers.Real | pint.Quantity):
             raise ValueError(f"{x!r} is not a number or a quantity")
 
 

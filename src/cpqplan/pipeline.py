@@ -29,8 +29,9 @@ from pathlib import Path
 from typing import Any
 
 from .arguments import positive, whole
-from .errors import ArgumentError
+from .errors import ArgumentError, DataFileError
 from .execute import Rollout
+from .jsonfile import MAX_JSON_BYTES, read_text
 from .model.problem import Problem, load_problem
 from .plan import Plan
 from .refine import Refinement, optimal_values, refine_or_reason
@@ -327,8 +328,8 @@ def earlier_report_files(out: Path) -> set[str]:
     """The report files an earlier run wrote into ``out``, as its summary.json lists them; files cpqplan
     did not list there (the user's own, or an older report's) are never touched."""
     try:
-        earlier = json.loads((out / "summary.json").read_text())
-    except (OSError, ValueError):
+        earlier = json.loads(read_text(out / "summary.json", MAX_JSON_BYTES, DataFileError))
+    except (DataFileError, ValueError):
         return set()
     if not isinstance(earlier, dict) or earlier.get("format") != "cpqplan.run" or \
             not isinstance(earlier.get("files"), list):

@@ -426,7 +426,7 @@ def _check_header(problem: Problem, data: dict[str, Any], parameters: dict[str, 
         if given != value or type(given) is not type(value):
             raise _header(field, f"the plan says {given!r}, the problem (or the plan's states) {value!r}")
     status = data.get("status")
-    if status is not None and status not in {s.value for s in Status}:
+    if status is not None and (not isinstance(status, str) or status not in {s.value for s in Status}):
         raise _header("status", f"{status!r} is not a planner status")
     if reach_goal and status is not None and status not in PLAN_STATUSES:
         raise _header("status", f"{status} says the plan does not reach the goal")

@@ -32,6 +32,7 @@ from ..climb import ClimbReport, plan_climb
 from ..domains.negotiator import Thresholds, classify
 from ..errors import ArgumentError, DataFileError
 from ..jobs import make_executor
+from ..jsonfile import MAX_JSON_BYTES, read_text
 from ..robot import RobotParams
 from ..robot.learning import learn
 from ..robot.perturb import sample_perturbation
@@ -184,10 +185,7 @@ def load_runs(path: Path) -> list[Run]:
     run is a DataFileError naming the file and line."""
     if not path.exists():
         return []
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise DataFileError(f"cannot read the runs log: {exc.strerror}", source=str(path)) from exc
+    lines = read_text(path, MAX_JSON_BYTES, DataFileError, what="the runs log").splitlines()
     runs = []
     numbered = [(n, line) for n, line in enumerate(lines, 1) if line.strip()]
     for k, (n, line) in enumerate(numbered):
@@ -226,7 +224,7 @@ def run(config: Config, reports: dict[str, ClimbReport], *, executor: str = "ser
 def _drop_fragment(log: Path) -> None:
     """Rewrite ``log`` without a last line an interruption cut short (and with a final newline), so the
     runs appended next start on a line of their own."""
-    text = log.read_text()
+    text = read_text(log, MAX_JSON_BYTES, DataFileError, what="the runs log")
     runs = load_runs(log)
     if text and (not text.endswith("\n") or len(runs) < sum(1 for line in text.splitlines() if line.strip())):
         write_text(log, "".join(json.dumps(asdict(r)) + "\n" for r in runs))

@@ -18,6 +18,8 @@ from functools import cache
 from lark import Lark, Token, Transformer, UnexpectedInput
 from lark.exceptions import VisitError
 
+from .spec import NAME
+
 GRAMMAR = r"""
 ?start: disj
 ?disj: conj ("or" conj)*
@@ -42,7 +44,7 @@ rbracket: "]" -> closed
         | ")" -> open
 CMP: "<=" | ">=" | "!=" | "=" | "<" | ">"
 DIRCMP: "!=" | "="
-NAME: /[A-Za-z_][A-Za-z0-9_]*/
+NAME: /""" + NAME + r"""/
 %import common.SIGNED_NUMBER
 %import common.WS
 %ignore WS
