@@ -271,8 +271,10 @@ def test_heater_needs_the_control_to_reach_comfort():
 
 # --- the models themselves -------------------------------------------------------------------------------
 def test_every_shipped_model_and_scenario_is_pinned():
-    # the Negotiator models are pinned in test_negotiator.py, test_statics_model.py and test_face_model.py
-    assert set(cpqplan.shipped_models()) == set(SHIPPED) | {"negotiator_step", "negotiator_statics", "negotiator_face"}
+    # the Negotiator models are pinned in test_negotiator.py, test_statics_model.py and test_face_model.py, the
+    # cart-pole in test_cartpole_model.py
+    assert set(cpqplan.shipped_models()) == set(SHIPPED) | {"negotiator_step", "negotiator_statics", "negotiator_face",
+                                                            "cartpole"}
     for name in SHIPPED:
         spec = load_spec(MODELS / f"{name}.yaml")
         assert spec.doc and spec.default_scenario in spec.scenarios

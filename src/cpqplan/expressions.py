@@ -64,6 +64,10 @@ FUNCTIONS = {
     "sin": lambda x: math.sin(_radians(x)),
     "cos": lambda x: math.cos(_radians(x)),
     "tan": lambda x: math.tan(_radians(x)),
+    # inverse functions give radians as plain numbers (a plant's expression readings, in SI)
+    "asin": lambda x: math.asin(_ratio(x)),
+    "acos": lambda x: math.acos(_ratio(x)),
+    "atan": lambda x: math.atan(_ratio(x)),
 }
 CONSTANTS = {"pi": math.pi, "e": math.e}
 
@@ -92,6 +96,13 @@ def _parse(text: str) -> ast.AST:
     if len(body) != 1 or not isinstance(body[0], ast.Expr):
         raise ValueError(f"{text!r} is not one expression")
     return body[0]
+
+
+def _ratio(x: pint.Quantity | float) -> float:
+    """The plain number of a dimensionless value: an inverse function's argument."""
+    if isinstance(x, pint.Quantity):
+        return float(x.to("dimensionless").magnitude)
+    return float(x)
 
 
 def _radians(x: pint.Quantity | float) -> float:

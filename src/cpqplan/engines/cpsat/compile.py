@@ -11,8 +11,9 @@ docs/semantics.md states the semantics; docs/cpsat.md the encoding choices and t
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, replace
-from typing import Literal
+from typing import Literal, TypeVar
 
 from ortools.sat.python import cp_model
 
@@ -21,6 +22,7 @@ from ...model import constraints as C
 from ...model.problem import Problem
 from ...semantics.witness import linear_form, pair_key, product_form
 from ..explicit.heuristics import qmd
+from .deadline import NO_DEADLINE, Deadline
 from .encoding import DEC, INC, Encoding, ValueTest
 from .reach import Reachability
 
@@ -30,6 +32,7 @@ TransitionEncoding = Literal["table", "clauses"]
 # (docs/cpsat.md, "Measured").
 DEFAULT_TRANSITIONS: TransitionEncoding = "clauses"
 DEFAULT_CAP = 10**6  # witness bound in grid units where no landmark value bounds a quantity
+Item = TypeVar("Item")
 
 
 @dataclass(frozen=True)
@@ -47,8 +50,9 @@ class Compilation:
 
     def __init__(self, problem: Problem, horizon: int, *, encoding: Encoding | None = None,
                  transitions: TransitionEncoding = DEFAULT_TRANSITIONS, closest: bool = False,
-                 reach: Reachability | None = None) -> None:
+                 reach: Reachability | None = None, deadline: Deadline = NO_DEADLINE) -> None:
         self.problem = problem
+        self.deadline = deadline
         self.compiled = problem.model
         self.H = horizon
         self.enc = encoding or Encoding(problem.model, problem.semantics)
@@ -66,10 +70,10 @@ class Compilation:
         false = self._false = self._true.Not()
         window = None if reach is None else [reach.layer(t) for t in range(horizon + 1)] if closest \
             else reach.window(horizon)
-        for t in range(horizon + 1):
+        for t in self._ticking(range(horizon + 1)):
             layer = window[t] if window is not None else None
             vrow, brow = [], []
-            for x in range(nq):
+            for x in self._ticking(range(nq)):
                 ks = [k for k, value in enumerate(self.enc.values[x]) if layer is None or value in layer[x]]
                 var = self.m.new_int_var_from_domain(cp_model.Domain.from_values(ks), f"v{t}_{x}")
                 lits = [false] * len(self.enc.values[x])
@@ -84,16 +88,24 @@ class Compilation:
         self.done: list[cp_model.IntVar] = []
         self.reached: list[cp_model.IntVar] = []
         self.w: list[list[cp_model.IntVar]] | None = None
+        self._magnitudes: dict[tuple[int, int], cp_model.IntVar] = {}  # |w[t][x]| of the mult operands
         self._add_initial()
         self._add_goal_latch()
         self._add_transitions()
         self._active_keys: list[dict[tuple, list]] = [dict() for _ in range(horizon + 1)]
-        for t in range(horizon + 1):
+        for t in self._ticking(range(horizon + 1)):
             self._add_state_rules(t)
-        for t in range(1, horizon + 1):
+        for t in self._ticking(range(1, horizon + 1)):
             self._add_transition_rules(t)
         if problem.quantitative:
             self._add_witnesses()
+
+    def _ticking(self, items: Iterable[Item]) -> Iterator[Item]:
+        """``items``, with the deadline checked before each: building grows with steps x quantities x rules,
+        and on a long horizon can take longer than the whole time limit (raises OutOfTime)."""
+        for item in items:
+            self.deadline.check()
+            yield item
 
     # --- literals ---------------------------------------------------------------------------
     def value_lit(self, t: int, x: int, allowed: ValueTest) -> cp_model.IntVar:
@@ -171,7 +183,7 @@ class Compilation:
         goal_parts = lambda t: [self.value_lit(t, x, ("in", vs))  # noqa: E731
                                 for x, vs in p.goal.items()]
         seen = [None] * len(p.sometime)
-        for t in range(self.H + 1):
+        for t in self._ticking(range(self.H + 1)):
             for i, cond in enumerate(p.sometime):
                 now = self.cond_lit(cond, t)
                 if seen[i] is None:
@@ -198,10 +210,10 @@ class Compilation:
 
     def _add_transitions(self) -> None:
         nq = len(self.compiled.quantities)
-        for t in range(self.H):
+        for t in self._ticking(range(self.H)):
             moving = self.done[t].Not()
             parity = t % 2 if self.problem.semantics == "kuipers" else 0
-            for x in range(nq):
+            for x in self._ticking(range(nq)):
                 pairs = self.enc.transition_pairs(x, parity)
                 if self.transition_encoding == "table":
                     self.m.add_allowed_assignments([self.v[t][x], self.v[t + 1][x]], pairs).only_enforce_if(moving)
@@ -249,7 +261,7 @@ class Compilation:
 
     def _add_state_rules(self, t: int) -> None:
         p = self.problem
-        for rule in self.compiled.rules:
+        for rule in self._ticking(self.compiled.rules):
             active = self.cond_lit(rule.when, t)
             for con in rule.constraints:
                 self._enforce(con, t, [active])
@@ -261,7 +273,7 @@ class Compilation:
             self.m.add_bool_or([self.cond_lit(cond, t)])
 
     def _add_transition_rules(self, t: int) -> None:
-        for rule in self.compiled.transition_rules:
+        for rule in self._ticking(self.compiled.transition_rules):
             active = self.cond_lit(rule.when, t)
             for con in rule.constraints:
                 self._enforce(con, t, [active, self.done[t - 1].Not()])
@@ -270,15 +282,14 @@ class Compilation:
     def _add_witnesses(self) -> None:
         qs = self.compiled.quantities
         self.w = []
-        for t in range(self.H + 1):
+        for t in self._ticking(range(self.H + 1)):
             row = []
             for q in qs:
                 lo, hi = _domain(q)
                 row.append(self.m.new_int_var(lo, hi, f"w{t}_{q.index}"))
             self.w.append(row)
-        self._halve_witness_domains()
-        for t in range(self.H + 1):
-            for q in qs:
+        for t in self._ticking(range(self.H + 1)):
+            for q in self._ticking(qs):
                 for mag in q.magnitudes:
                     lo, hi = q.bounds(mag)
                     lit = self.value_lit(t, q.index, ("mag", mag, mag))
@@ -292,8 +303,8 @@ class Compilation:
             for entries in self._active_keys[t].values():
                 for con, enforce in entries:
                     self._numeric(con, t, enforce)
-        for t in range(self.H):
-            for q in qs:
+        for t in self._ticking(range(self.H)):
+            for q in self._ticking(qs):
                 x = q.index
                 dec0 = self.value_lit(t, x, DEC)
                 dec1 = self.value_lit(t + 1, x, DEC)
@@ -318,14 +329,28 @@ class Compilation:
                     else:
                         self.m.add(self.w[t + 1][b_] <= self.w[t][b_]).only_enforce_if([both, up])
                         self.m.add(self.w[t + 1][b_] >= self.w[t][b_]).only_enforce_if([both, down])
+        self._branch_on_witnesses()
 
-    def _halve_witness_domains(self) -> None:
-        """Once the Boolean search has fixed the states, branch on the witnesses by halving their domains.
-        CP-SAT otherwise tries an open integer at its lower bound (``w <= lb``); the mult form propagates
-        only once |w| is known within a factor of about two (its slack grows with |w|), so each conflict
-        refuted one value and a +-10^6 domain took minutes (docs/cpsat.md, "Witness search")."""
+    def _branch_on_witnesses(self) -> None:
+        """How the search fixes the witnesses once its Boolean search has fixed the states: by halving
+        domains, the mult operands' magnitudes first, rather than CP-SAT's default of trying each open
+        integer at its lower bound (``w <= lb``), which refutes one value per conflict and took minutes
+        on +-10^6 domains. Small magnitudes first, because mult's form propagates only once |w| is
+        narrowly known (its slack grows with |w|): halving w itself towards -10^6 put the products at
+        10^12, where bounds crept through a propagation loop (docs/cpsat.md, "Fixing the witnesses")."""
+        self.m.add_decision_strategy(list(self._magnitudes.values()), cp_model.CHOOSE_FIRST,
+                                     cp_model.SELECT_LOWER_HALF)
         self.m.add_decision_strategy([w for row in self.w for w in row], cp_model.CHOOSE_FIRST,
                                      cp_model.SELECT_LOWER_HALF)
+
+    def _magnitude(self, t: int, x: int) -> cp_model.IntVar:
+        """|w[t][x]|, one variable per witness: CP-SAT's presolve merges duplicate abs definitions and
+        then drops a decision strategy on the duplicate (ortools 9.15), so every form shares this one."""
+        if (t, x) not in self._magnitudes:
+            bound = max(abs(b) for b in _domain(self.compiled.quantities[x]))
+            self._magnitudes[t, x] = self.m.new_int_var(0, bound, f"abs{t}_{x}")
+            self.m.add_abs_equality(self._magnitudes[t, x], self.w[t][x])
+        return self._magnitudes[t, x]
 
     def _any(self, entries: list) -> cp_model.IntVar:
         lits = [self.and_lit(enf) if len(enf) > 1 else enf[0] for _, enf in entries]
@@ -366,10 +391,7 @@ class Compilation:
             bx, by = (max(abs(b) for b in _domain(qs[i])) for i in (f.x, f.y))
             prod = self.m.new_int_var(-bx * by, bx * by, f"prod{t}")
             self.m.add_multiplication_equality(prod, [wx, wy])
-            ax, ay = self.m.new_int_var(0, bx, "ax"), self.m.new_int_var(0, by, "ay")
-            self.m.add_abs_equality(ax, wx)
-            self.m.add_abs_equality(ay, wy)
-            slack = f.b * (ax + ay) + f.a
+            slack = f.b * (self._magnitude(t, f.x) + self._magnitude(t, f.y)) + f.a
             self.m.add(f.a * wz - f.b * prod <= slack).only_enforce_if(enforce)
             self.m.add(f.b * prod - f.a * wz <= slack).only_enforce_if(enforce)
 
@@ -380,7 +402,7 @@ class Compilation:
     def cost_expr(self):
         """The model's state costs over the states up to the goal (0 for a model without costs)."""
         terms = []
-        for t in range(self.H + 1):
+        for t in self._ticking(range(self.H + 1)):
             for item in self.compiled.costs:
                 lit = self.cond_lit(item.when, t)
                 terms.append(item.cost * (lit if t == 0 else self.and_lit([lit, self.done[t - 1].Not()])))
@@ -395,7 +417,7 @@ class Compilation:
         qs = self.compiled.quantities
         steps = [self.H] if self.closest else range(self.H + 1)
         terms = []
-        for t in steps:
+        for t in self._ticking(steps):
             per = []
             for x, vs in self.problem.goal.items():
                 costs = [qmd(q, d, vs, qs[x]) for q, d in self.enc.values[x]]
@@ -436,7 +458,7 @@ class Compilation:
             m0 = next(iter(start.mags))
             costs = [abs(m - m0) for m, _ in self.enc.values[c]]
             top = max(costs)
-            for t in range(1, self.H + 1):
+            for t in self._ticking(range(1, self.H + 1)):
                 value = sum(k * lit for k, lit in zip(costs, self.b[t][c], strict=True) if k)
                 gated = self.m.new_int_var(0, top, f"effort{t}_{c}")
                 self.m.add(gated == value).only_enforce_if(self.done[t - 1].Not())
@@ -447,7 +469,7 @@ class Compilation:
     def action_changes(self) -> list:
         """Literals, one per step, implied by a change of any control value (before the goal)."""
         out = []
-        for t in range(self.H):
+        for t in self._ticking(range(self.H)):
             lit = self.m.new_bool_var(f"act{t}")
             for c in self.compiled.controls:
                 self.m.add(self.v[t + 1][c] == self.v[t][c]).only_enforce_if(lit.Not())

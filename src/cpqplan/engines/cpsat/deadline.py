@@ -28,7 +28,7 @@ class Deadline:
     def check(self) -> None:
         """Raise OutOfTime once the limit has passed: cheap (one clock read), so it may run per step."""
         if self.end is not None and time.monotonic() >= self.end:
-            raise OutOfTime(f"no answer within {self.seconds:g} s")
+            raise OutOfTime(f"no answer within {self.seconds:g} s: the time ran out building the model")
 
 
 NO_DEADLINE = Deadline(None)

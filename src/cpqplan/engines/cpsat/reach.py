@@ -20,6 +20,7 @@ from __future__ import annotations
 from ...model.problem import Problem
 from ...semantics import transitions
 from ..explicit.states import StateSpace
+from .deadline import NO_DEADLINE, Deadline
 
 Value = tuple[int, int]
 Layer = list[set[Value]]
@@ -36,6 +37,9 @@ class Reachability:
         self._keys: list[int] = []  # per step, the first step whose forward layer equals this one's
         self._goals: dict[int, Layer] = {}  # goal_values by forward layer key
         self._steps: dict[tuple, Layer] = {}  # backward steps by (layer key, parity, the window ahead)
+        # the clock the layers are computed against: the engine sets it per call, as one Reachability serves
+        # every horizon of a run; a layer is only stored once complete, so a time-out leaves no half layer
+        self.deadline: Deadline = NO_DEADLINE
         if self.space.propagate(doms, None, self.space.state_items) is not None:
             self.layers.append([set(d) for d in doms])
 
@@ -50,6 +54,7 @@ class Reachability:
         return self.layers[t]
 
     def _extend(self) -> None:
+        self.deadline.check()
         t = len(self.layers) - 1
         last = self.layers[-1]
         if self.fixpoint is not None and self.problem.semantics == "bratko":
@@ -81,6 +86,7 @@ class Reachability:
         window: list[Layer] = [[] for _ in range(horizon + 1)]
         window[horizon] = self._goal_values(horizon)
         for t in range(horizon - 1, -1, -1):
+            self.deadline.check()
             window[t] = self._back_step(t, window[t + 1])
         return window
 

@@ -5,7 +5,8 @@ the optimum), with any secondary terms weighted below one unit of the length (a 
 objective in one solve). ``plan_auto`` grows H until a plan appears (``linear``: H = 1, 2, ...; every smaller
 H proven infeasible, so the first plan is optimal; ``geometric``: H doubles, and the final solve
 minimises the length, which proves optimality the same way; the doubling is anchored at the
-horizon bound, e.g. 5, 10, 20, 40 for a bound of 40).
+horizon bound, e.g. 5, 10, 20, 40 for a bound of 40). ``options.timeout`` bounds each call as a whole:
+building the models as well as solving them (``deadline``).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from ...status import Status
 from ..explicit.planner import PlanResult
 from ..explicit.states import StateSpace
 from .compile import DEFAULT_TRANSITIONS, Compilation, Objective, TransitionEncoding
+from .deadline import NO_DEADLINE, Deadline, OutOfTime
 from .encoding import Encoding
 from .reach import Reachability
 
@@ -110,19 +112,34 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
          options: SolverOptions | None = None, encoding: Encoding | None = None,
          reach: Reachability | None = None, min_length: int = 0, max_cost: int | None = None) -> PlanResult:
     """Shortest plan of length <= horizon, then the secondary objective terms (among the plans of at
-    least ``min_length`` transitions costing at most ``max_cost``, when given)."""
+    least ``min_length`` transitions costing at most ``max_cost``, when given). ``options.timeout`` covers
+    the reachability layers and building the model as well as the solve."""
     opts = options or SolverOptions()
     start = time.perf_counter()
-    reach = reach or Reachability(problem)
+    deadline = Deadline(opts.timeout)
+    try:
+        reach = reach or Reachability(problem)
+        reach.deadline = deadline
+        return _plan(problem, horizon, objective, opts, encoding, reach, min_length, max_cost, start, deadline)
+    except OutOfTime as exc:
+        return PlanResult(Status.TIMEOUT, None, "cpsat", {"engine": "cpsat", "horizon": horizon,
+                                                          "seconds": round(time.perf_counter() - start, 6)},
+                          str(exc))
+
+
+def _plan(problem: Problem, horizon: int, objective: Objective, opts: SolverOptions, encoding: Encoding | None,
+          reach: Reachability, min_length: int, max_cost: int | None, start: float, deadline: Deadline
+          ) -> PlanResult:
+    """``plan``'s work; raises OutOfTime when the deadline passes before the solve starts."""
     if not objective.closest and (reach.first_goal_layer(horizon) is None or not reach.window_possible(horizon)):
-        check_initial(problem, encoding=encoding)
+        check_initial(problem, encoding=encoding, deadline=deadline)
         proven = reach.unreachable(horizon)
         return PlanResult(Status.UNSOLVABLE_PROVEN if proven else Status.UNSOLVABLE_INCOMPLETELY, None, "cpsat",
                           {"engine": "cpsat", "seconds": round(time.perf_counter() - start, 6), "horizon": horizon},
                           "the goal is unreachable from the initial state (reachability fixpoint)" if proven
                           else f"no plan of length <= {horizon} (reachability bound)")
     comp = Compilation(problem, horizon, encoding=encoding, transitions=opts.transitions, closest=objective.closest,
-                       reach=reach)
+                       reach=reach, deadline=deadline)
     build = time.perf_counter() - start
     secondary = comp.qmd_terms(objective.qmd) if objective.qmd != "none" else []
     changes = comp.action_changes() if objective.actions else []
@@ -140,12 +157,13 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
         last = 1 + sum(comp.upper_bound(term) for term in effort)
         weight = last * (1 + sum(comp.upper_bound(term) for term in rest))
         comp.m.minimize(weight * cost + last * sum(rest) + sum(effort))
-    solver = _solver(opts, opts.timeout)
+    deadline.check()
+    solver = _solver(opts, deadline.left())
     status = solver.Solve(comp.m)
     stats = {"engine": "cpsat", "build_seconds": round(build, 6),
              **_stats(solver, time.perf_counter() - start, horizon)}
     if status == cp_model.INFEASIBLE:
-        check_initial(problem, encoding=comp.enc)
+        check_initial(problem, encoding=comp.enc, deadline=deadline)
         return PlanResult(Status.UNSOLVABLE_INCOMPLETELY, None, "cpsat", stats, f"no plan of length <= {horizon}")
     if status == cp_model.MODEL_INVALID:
         return PlanResult(Status.INTERNAL_ERROR, None, "cpsat", stats, comp.m.Validate())
@@ -171,12 +189,17 @@ def plan(problem: Problem, horizon: int, *, objective: Objective = DEFAULT_OBJEC
     return PlanResult(Status.SOLVED_OPTIMALLY if optimal else Status.SOLVED_SATISFICING, found, "cpsat", stats)
 
 
-def check_initial(problem: Problem, *, encoding: Encoding | None = None) -> None:
+def check_initial(problem: Problem, *, encoding: Encoding | None = None, deadline: Deadline = NO_DEADLINE) -> None:
     """Raise ProblemError if no state satisfies the initial values and the model (qualitatively, then
-    with witnesses), naming the rule the initial values break on their own."""
-    probe = Compilation(problem, 0, encoding=encoding, closest=True)
-    solver = _solver(SolverOptions(workers=1), None)
-    if solver.Solve(probe.m) != cp_model.INFEASIBLE:
+    with witnesses), naming the rule the initial values break on their own; OutOfTime if the deadline
+    passes first (then neither is known)."""
+    probe = Compilation(problem, 0, encoding=encoding, closest=True, deadline=deadline)
+    deadline.check()
+    solver = _solver(SolverOptions(workers=1), deadline.left())
+    status = solver.Solve(probe.m)
+    if status == cp_model.UNKNOWN:
+        raise OutOfTime(f"no answer within {deadline.seconds:g} s: the time ran out checking the initial state")
+    if status != cp_model.INFEASIBLE:
         return
     space = StateSpace(problem)
     raise problem.initial_error(None if space.initial_states() else space.explain_initial())
@@ -193,24 +216,30 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
     """
     opts = options or SolverOptions()
     began = time.perf_counter()
-    encoding = Encoding(problem.model, problem.semantics)
-    reach = Reachability(problem)
+    deadline = Deadline(opts.timeout)
     tried: list[dict[str, Any]] = []
-    if start is None:
-        first = reach.first_goal_layer(max_horizon)
-        in_time = opts.timeout is None or time.perf_counter() - began < opts.timeout
-        if first is None and in_time and reach.unreachable(max_horizon) and not objective.closest:
-            # proven without a solve: report no horizon as tried
-            check_initial(problem, encoding=encoding)
-            return PlanResult(Status.UNSOLVABLE_PROVEN, None, "cpsat",
-                              {"engine": "cpsat", "horizons": [], "seconds": round(time.perf_counter() - began, 6)},
-                              "the goal is unreachable from the initial state (reachability fixpoint)")
-        start = first if first is not None else max_horizon
+    try:
+        encoding = Encoding(problem.model, problem.semantics)
+        reach = Reachability(problem)
+        reach.deadline = deadline
+        if start is None:
+            first = reach.first_goal_layer(max_horizon)
+            if first is None and reach.unreachable(max_horizon) and not objective.closest:
+                # proven without a solve: report no horizon as tried
+                check_initial(problem, encoding=encoding, deadline=deadline)
+                return PlanResult(Status.UNSOLVABLE_PROVEN, None, "cpsat",
+                                  {"engine": "cpsat", "horizons": [], "seconds": round(time.perf_counter() - began, 6)},
+                                  "the goal is unreachable from the initial state (reachability fixpoint)")
+            start = first if first is not None else max_horizon
+    except OutOfTime as exc:
+        return PlanResult(Status.TIMEOUT, None, "cpsat", {"engine": "cpsat", "horizons": tried,
+                                                          "seconds": round(time.perf_counter() - began, 6)}, str(exc))
     horizon = min(max_horizon, max(start, 0))
     while True:
-        left = None if opts.timeout is None else opts.timeout - (time.perf_counter() - began)
+        left = deadline.left()
         if left is not None and left <= 0:
-            return PlanResult(Status.TIMEOUT, None, "cpsat", {"engine": "cpsat", "horizons": tried},
+            return PlanResult(Status.TIMEOUT, None, "cpsat", {"engine": "cpsat", "horizons": tried,
+                                                              "seconds": round(time.perf_counter() - began, 6)},
                               f"no plan within {opts.timeout:g} s")
         step_opts = replace(opts, timeout=left)
         result = plan(problem, horizon, objective=objective, options=step_opts, encoding=encoding, reach=reach)
@@ -220,7 +249,7 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
             # A plan as cheap has at most `cost - 1` transitions (each costs at least 1) and, the plans
             # up to `horizon` being settled, more than `horizon`: one solve over just those settles it.
             # It admits equal cost, so the fewest-actions tie-break also sees the longer plans.
-            step_opts.timeout = None if opts.timeout is None else opts.timeout - (time.perf_counter() - began)
+            step_opts.timeout = deadline.left()
             wider = plan(problem, cost - 1, objective=objective, options=step_opts, encoding=encoding, reach=reach,
                          min_length=horizon + 1, max_cost=cost)
             tried.append({"horizon": cost - 1, "status": wider.status.value, "seconds": wider.stats.get("seconds"),
@@ -236,6 +265,8 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
         if result.plan is not None or result.status in (Status.TIMEOUT, Status.INTERNAL_ERROR,
                                                         Status.UNSOLVABLE_PROVEN):
             # the model at this horizon contains every shorter plan, so its optimum is the shortest
+            if result.status == Status.TIMEOUT:  # its own limit was what was left of the run's
+                result.reason = f"no plan within {opts.timeout:g} s (stopped at horizon {horizon})"
             result.stats["horizons"] = tried
             result.stats["seconds"] = round(time.perf_counter() - began, 6)
             return result
@@ -283,8 +314,13 @@ def count_plans(problem: Problem, length: int, *, options: SolverOptions | None 
     again, so different witness values never count as different plans.
     """
     opts = options or SolverOptions()
-    began = time.perf_counter()
-    comp = Compilation(problem, length, transitions=opts.transitions, reach=Reachability(problem))
+    deadline = Deadline(opts.timeout)
+    try:
+        reach = Reachability(problem)
+        reach.deadline = deadline
+        comp = Compilation(problem, length, transitions=opts.transitions, reach=reach, deadline=deadline)
+    except OutOfTime:
+        return PlanCount(0, [], False)
     comp.m.add(comp.length_expr() == length)
     variables = [var for row in comp.v for var in row]
     width = len(comp.v[0])
@@ -301,9 +337,6 @@ def count_plans(problem: Problem, length: int, *, options: SolverOptions | None 
     def full() -> bool:
         return limit is not None and len(seen) >= limit
 
-    def left() -> float | None:
-        return None if opts.timeout is None else max(opts.timeout - (time.perf_counter() - began), 0.001)
-
     if comp.w is None:
         class Collector(cp_model.CpSolverSolutionCallback):
             def on_solution_callback(self) -> None:
@@ -313,12 +346,12 @@ def count_plans(problem: Problem, length: int, *, options: SolverOptions | None 
                 if full():
                     self.StopSearch()
 
-        solver = _solver(replace(opts, workers=1), left())
+        solver = _solver(replace(opts, workers=1), deadline.left())
         solver.parameters.enumerate_all_solutions = True
         status = solver.Solve(comp.m, Collector())
         return PlanCount(len(seen), plans, status in (cp_model.OPTIMAL, cp_model.INFEASIBLE) and not full())
     while not full():
-        solver = _solver(opts, left())
+        solver = _solver(opts, deadline.left())
         status = solver.Solve(comp.m)
         if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
             return PlanCount(len(seen), plans, status == cp_model.INFEASIBLE)
