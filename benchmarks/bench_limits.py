@@ -5,8 +5,10 @@
 1. deadlines while building the model, in-process (``cpqplan.solve``, the problem already loaded) and as the
    whole ``cpqplan plan`` process: tanks_40 at H = 200 with a 1 s limit, bathtub at H = 4096 with 5 s,
    tanks_1000 (3,001 quantities, the generator's largest) at H = 200 with 10 s. ``over`` is the answer time
-   over the limit; ``startup_s`` is the same command at H = 0 (imports, loading, a trivial answer), the
-   baseline the process's own ``over`` leaves out;
+   over the limit; the process's leaves out ``startup_s``, the time of ``cpqplan plan bathtub --horizon 0``
+   (Python's start and the imports, which come before the CLI's clock starts, and a trivial answer). A last row
+   is what the engine cannot bound: CP-SAT's own limit, 2 s, on the tanks_40 H = 200 model already built
+   (its presolve checks the limit only between its stages);
 2. the stall models of tests/corpus/stalls, every scenario, one CP-SAT worker: the engine's witness branching
    against CP-SAT's default (each open integer tried at its lower bound) and against halving the witnesses
    alone (the first fix tried), those two capped at ``--cap`` seconds (a capped time is a lower bound, and so
@@ -43,6 +45,7 @@ import cpqplan
 from cpqplan.engines import cpsat
 from cpqplan.engines.cpsat import compile as compilation
 from cpqplan.engines.cpsat.compile import Compilation
+from cpqplan.engines.cpsat.reach import Reachability
 from cpqplan.engines.cpsat.solve import SolverOptions, _solver
 from cpqplan.generators import tanks
 from cpqplan.status import Status
@@ -83,19 +86,34 @@ def process_seconds(model: Any, horizon: int, timeout: float, folder: Path) -> t
 def section_limits(repeats: int, quick: bool) -> list[dict[str, Any]]:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
+        startup = statistics.median(process_seconds("bathtub", 0, 5.0, Path(tmp))[0] for _ in range(repeats))
         for label, model, problem, horizon, timeout in limit_cases(quick):
             engine, result = alternating_medians(
                 {"engine": lambda p=problem, h=horizon, t=timeout: cpqplan.solve(p, horizon=h, timeout=t)},
                 repeats)["engine"]
             runs = [process_seconds(model, horizon, timeout, Path(tmp)) for _ in range(repeats)]
             whole = statistics.median(s for s, _ in runs)
-            startup = statistics.median(process_seconds(model, 0, timeout, Path(tmp))[0] for _ in range(repeats))
             rows.append({"case": f"{label} H={horizon} --timeout {timeout:g}", "status": result.status.value,
                          "engine_s": round(engine, 3), "engine_over": round(engine / timeout, 2),
                          "process_s": round(whole, 3), "startup_s": round(startup, 3),
                          "process_over": round((whole - startup) / timeout, 2),
                          "exit_codes": sorted({code for _, code in runs})})
-    return rows
+    return [*rows, {**dict.fromkeys(rows[0], ""), **cpsat_overrun(repeats)}]
+
+
+def cpsat_overrun(repeats: int, limit: float = 2.0) -> dict[str, Any]:
+    """How long CP-SAT's solve call takes, given ``limit`` seconds, on a large model built beforehand."""
+    _, problem = generated(40)
+    comp = Compilation(problem, 200, reach=Reachability(problem))
+    comp.m.minimize(comp.length_expr())
+
+    def solve() -> str:
+        solver = _solver(SolverOptions(workers=2), limit)
+        return solver.status_name(solver.solve(comp.m))
+
+    seconds, status = alternating_medians({"solve": solve}, repeats)["solve"]
+    return {"case": f"tanks_40 H=200 built, CP-SAT solve only, limit {limit:g}", "status": status,
+            "engine_s": round(seconds, 3), "engine_over": round(seconds / limit, 2)}
 
 
 def halve_witnesses_alone(comp: Compilation) -> None:

@@ -1,7 +1,7 @@
 """The clock of one engine call, so that ``timeout`` covers building the model as well as solving it.
 
 CP-SAT's own time limit starts when the solve does; building a long horizon's model (or its reachability
-layers) can take longer than the whole limit. The builders call ``check`` per step and per rule, which
+layers) can take longer than the whole limit. The builders call ``check`` per step, quantity and rule, which
 raises ``OutOfTime`` once the limit has passed; the entry points turn that into ``Status.TIMEOUT``.
 """
 
@@ -11,7 +11,7 @@ import time
 
 
 class OutOfTime(Exception):
-    """The deadline passed while the model was being built (or between two solves)."""
+    """The deadline passed before an answer: while a model was being built, or in the initial-state check."""
 
 
 class Deadline:
