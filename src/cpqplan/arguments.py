@@ -29,6 +29,13 @@ MAX_HORIZON = 4096  # the longest plan any engine is asked for, in transitions: 
 MAX_SEED = 2**31 - 1  # CP-SAT's random seed is a 32-bit integer
 
 
+def within(name: str, value: Any, low: float, high: float, what: str = "") -> float:
+    """A real number in [low, high] (NaN and booleans are not); ``what`` names it in the message."""
+    if isinstance(value, bool) or not (isinstance(value, int | float) and low - 1e-12 <= value <= high + 1e-12):
+        raise ArgumentError(f"{what or name} {value!r} outside [{low:g}, {high:g}]", field=name)
+    return float(value)
+
+
 def horizon(name: str, value: Any, *, auto: bool = True) -> Any:
     """A number of transitions from 0 to MAX_HORIZON (or 'auto' and None where ``auto``)."""
     if auto and value in (None, "auto"):

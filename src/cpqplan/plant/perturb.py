@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import ArgumentError
+from ..arguments import within
 
 MASS = 0.10  # relative
 DAMPING = 0.20  # relative
@@ -34,8 +34,7 @@ class PlantPerturbation:
     def __post_init__(self) -> None:
         for name, value, low, high in (("mass", self.mass, -MASS, MASS), ("damping", self.damping, -DAMPING, DAMPING),
                                        ("force", self.force, -FORCE, 0.0)):
-            if not (isinstance(value, int | float) and low - 1e-12 <= value <= high + 1e-12):  # NaN fails too
-                raise ArgumentError(f"{name} perturbation {value!r} outside [{low:g}, {high:g}]", field=name)
+            within(name, value, low, high, f"{name} perturbation")
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)

@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from ..arguments import within
 from ..errors import ArgumentError
 from .params import RobotParams
 
@@ -37,8 +38,7 @@ class Perturbation:
     def __post_init__(self) -> None:
         for name, value, limit in (("friction", self.friction, FRICTION), ("com", self.com, COM),
                                    ("torque", self.torque, TORQUE)):
-            if not (isinstance(value, int | float) and abs(value) <= limit + 1e-12):  # NaN fails this too
-                raise ArgumentError(f"{name} perturbation {value!r} outside ±{limit}", field=name)
+            within(name, value, -limit, limit, f"{name} perturbation")
 
     def apply(self, params: RobotParams) -> RobotParams:
         """``params`` with the perturbation: the battery moves so the COM moves by ``com``."""
