@@ -25,9 +25,6 @@ rows, the machine, the versions and the commit.
 from __future__ import annotations
 
 import argparse
-import datetime
-import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -39,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from ortools.sat.python import cp_model
-from timing import alternating_medians, report  # benchmarks/timing.py (the script folder is on sys.path)
+from timing import alternating_medians, provenance, report  # benchmarks/timing.py (the script folder is on sys.path)
 
 import cpqplan
 from cpqplan.engines import cpsat
@@ -187,20 +184,6 @@ def section_caps() -> list[dict[str, Any]]:
             rows += [{"model": stem, "cap": cap, "variant": variant, **initial_check(problem, variant, cap)}
                      for variant in BRANCHING]
     return rows
-
-
-def provenance() -> dict[str, Any]:
-    """Where the figures come from: the machine, the versions and the commit (with uncommitted changes or not)."""
-    def git(*args: str) -> str:
-        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-
-    import ortools
-    return {"date": datetime.date.today().isoformat(),
-            "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
-                        "cpus": os.cpu_count(), "load_average": [round(x, 2) for x in os.getloadavg()]},
-            "versions": {"python": platform.python_version(), "ortools": ortools.__version__,
-                         "cpqplan": cpqplan.__version__},
-            "commit": git("rev-parse", "HEAD"), "uncommitted_changes": bool(git("status", "--porcelain"))}
 
 
 def main() -> None:

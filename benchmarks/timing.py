@@ -2,15 +2,23 @@
 
 from __future__ import annotations
 
+import datetime
+import os
+import platform
 import statistics
+import subprocess
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from rich.console import Console
 from rich.table import Table
 
+import cpqplan
 from cpqplan.writing import write_json
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def median_time(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
@@ -41,3 +49,18 @@ def report(rows: list[dict[str, Any]], title: str, json_out: str | None = None) 
     Console(width=200).print(table)
     if json_out:
         write_json(json_out, rows)
+
+
+def provenance() -> dict[str, Any]:
+    """Where the figures come from: the machine, the versions and the commit (with uncommitted changes or not)."""
+    def git(*args: str) -> str:
+        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+
+    import ortools
+
+    return {"date": datetime.date.today().isoformat(),
+            "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
+                        "cpus": os.cpu_count(), "load_average": [round(x, 2) for x in os.getloadavg()]},
+            "versions": {"python": platform.python_version(), "ortools": ortools.__version__,
+                         "cpqplan": cpqplan.__version__},
+            "commit": git("rev-parse", "HEAD"), "uncommitted_changes": bool(git("status", "--porcelain"))}

@@ -174,9 +174,12 @@ rules:
     doc: >
       inside the band the balancing controller moves the force with the pole (rule switch_at_rest does not
       apply) and holds it up: the pendulum rules are off, and amp, gap and reach, which no longer describe
-      the motion, are kept as they were on entry
+      the motion, are kept as they were on entry. Near upright the pole's angular acceleration is
+      (a - g sin(pi - phi)) / 0.6885 m (a = F / (cart_mass + pole_mass)): a push dominates gravity's pull
+      (at most g * upright_band = 0.98 m/s**2 in the band), so the rate turns the way the force pushes
     when: in_band
     constraints:
+      - deriv(omega, beta)
       - constant(amp)
       - constant(gap)
       - constant(reach)
@@ -204,7 +207,7 @@ default_scenario: swingup
 # the suite's own physics, initial states and reward; the quantities as the table in docs/models/cartpole.md
 # maps them (I / (m l) = 0.034425 / 0.05 = 0.6885 m: the pole's inertia about the hinge over its moment arm)
 plant:
-  suite: {domain: cartpole, task: swingup}
+  suite: {domain: cartpole, task: swingup, scenarios: {balance: balance}}
   episode: 1000
   success_return: 800
   quantities:

@@ -147,12 +147,37 @@ def test_a_weaker_force_has_no_plan_within_three_swings():
 def test_balance_is_caught_without_a_swing():
     problem, result = solve("balance")
     plan = result.plan
-    assert result.status == Status.SOLVED_OPTIMALLY and plan.length == 4
+    assert result.status == Status.SOLVED_OPTIMALLY and plan.length == 8
     assert departures(plan) == []
     assert labels(plan, "phi")[0] == "band_r..up_r/std" and labels(plan, "phi")[-1] == "up_r/std"
-    # the balancing controller pushes the cart under the leaning pole (towards +x), then lets go
-    assert labels(plan, "F")[1:] == ["zero..f_max/inc", "zero..f_max/std", "zero..f_max/dec", "zero/std"]
+    # in the band the pole's rate turns the way the force pushes (rule feedback): a push towards +x starts
+    # the leaning pole up, and a push back brakes it, so that it arrives at upright at rest
+    assert labels(plan, "F")[1:4] == ["zero..f_max/inc", "zero..f_max/std", "zero..f_max/dec"]
+    assert labels(plan, "F")[5:] == ["f_min..zero/dec", "f_min..zero/std", "f_min..zero/inc", "zero/std"]
+    assert labels(plan, "omega")[4] == "zero..inf/std" and labels(plan, "omega")[-1] == "zero/std"
     assert cpqplan.validate_plan(problem, plan).valid
+
+
+def test_the_upright_is_held_by_feedback_derived_from_the_band_rule():
+    """The swing-up's last action holds phi at up_r through F: in the band F tilts the effective gravity
+    (beta), beta turns the rate (deriv(omega, beta)), the rate turns phi: two integrations, a PD law, on the
+    shorter way round the circle. Outside the band F does not reach phi at all (sum(phi, beta, psi) moves
+    psi: phi is integrated, so only omega moves it)."""
+    from cpqplan.execute.feedback import influence
+    from cpqplan.execute.setpoints import derive_plant_policy
+
+    problem, result = solve("swingup")
+    plan = result.plan
+    last = derive_plant_policy(plan, lambda c: (-10.0, 10.0), periods={"phi": 2 * math.pi}).actions[-1]
+    (hold,) = last.holds
+    assert (hold.quantity, hold.control, hold.sign, hold.order) == ("phi", "F", 1, 2)
+    assert hold.target == pytest.approx(math.pi) and hold.kd > 0
+    assert hold.error(-math.pi + 0.01) == pytest.approx(-0.01)  # past the top: 0.01 rad back, not 2 pi - 0.01
+    assert hold.engaged(-math.pi + 0.01)
+    swinging = plan.states[4]  # half way through the first push, out of the band
+    assert influence(problem.model, swinging, "F", "phi") is None
+    assert influence(problem.model, swinging, "F", "psi").order == 0
+    assert influence(problem.model, swinging, "F", "x").order == 2
 
 
 def test_the_command_line_plans_with_a_changed_gear_and_validates(tmp_path):

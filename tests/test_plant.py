@@ -93,6 +93,7 @@ class TankPlant:
     episode = None
 
     def __init__(self) -> None:
+        self.periods: dict[str, float] = {}
         self.reset()
 
     @property
@@ -262,3 +263,33 @@ def test_the_pipeline_runs_a_plant_model_and_reports_it(tmp_path) -> None:
     assert {"plan.json", "policy.json", "rollout.csv", "rollout.png", "summary.md"} <= set(summary["files"])
     policy = json.loads((tmp_path / "out" / "policy.json").read_text())
     assert [a["number"] for a in policy["actions"]] == list(range(1, summary["actions"] + 1))
+
+
+def test_a_scenario_runs_its_own_suite_task(tmp_path) -> None:
+    """The cart-pole's balance scenario starts where the suite's balance task does (the pole near upright),
+    the swing-up where swingup does (hanging); a task named for a scenario the model lacks is refused."""
+    pytest.importorskip("dm_control")
+    from cpqplan.shipped import shipped_model
+
+    cartpole = load_problem(shipped_model("cartpole"), "balance").model
+    up = build_plant(cartpole, seed=1, scenario="balance")
+    down = build_plant(cartpole, seed=1, scenario="swingup")
+    assert up.spec.suite.task == "balance" and abs(abs(up.read()["phi"]) - math.pi) < 0.1
+    assert down.spec.suite.task == "swingup" and abs(down.read()["phi"]) < 0.1
+    text = BLOCK.split("plant:")[0] + """plant:
+  suite: {domain: cartpole, task: swingup, scenarios: {elsewhere: balance}}
+  controls:
+    force: {actuator: slide, unit: N}
+"""
+    with pytest.raises(ModelError) as err:
+        build_plant(load_model(_write(tmp_path, "pole.yaml", text.replace("fmax: 2", "fmax: 10"))))
+    assert err.value.field == "plant.suite.scenarios" and "no scenario 'elsewhere'" in err.value.reason
+
+
+def test_a_wrapped_angle_is_read_continuously_within_its_space() -> None:
+    from cpqplan.execute.loop import unwrap
+
+    turn, space = 2 * math.pi, (-math.pi - 0.03, math.pi + 0.03)
+    assert unwrap(-math.pi + 0.01, math.pi - 0.005, turn, space) == pytest.approx(math.pi + 0.01)
+    assert unwrap(-math.pi + 0.2, math.pi + 0.02, turn, space) == pytest.approx(-math.pi + 0.2)  # over the top
+    assert unwrap(0.5, None, turn, space) == 0.5

@@ -194,13 +194,14 @@ def _simulate_plant(report: RunReport, base: Path, *, perturbation: Any, learn_b
 
     plan, problem = report.plan, report.problem
     report.simulated = True
-    plant = build_plant(problem.model, base=base, seed=0)
+    plant = build_plant(problem.model, base=base, seed=0, scenario=problem.scenario)
     if perturbation is not None:
         p = sample_plant_perturbation(perturbation) if isinstance(perturbation, int) else perturbation
         plant.perturb(p)
         plant.reset(0)
         report.perturbation = p.as_dict()
-    report.policy = derive_plant_policy(plan, plant.command_range, values=optimal_values(report.refinement))
+    report.policy = derive_plant_policy(plan, plant.command_range, values=optimal_values(report.refinement),
+                                        periods=plant.periods)
     record = report.video = _recording(video, out)
     tell("execute", 0, 1)
     began = time.perf_counter()

@@ -10,6 +10,10 @@ from ``u`` to ``q`` along the shortest chain of relations:
 - ``function(x, y)``: the sign of the segment x is on, both ways;
 - ``deriv(x, v)``: v drives x through one integration (not the other way: a rate follows no position).
 
+A quantity that is integrated (the ``x`` of an active ``deriv``) is a state of the system: it changes only
+through its rate, so no algebraic relation moves it (in ``psi = phi + beta`` with ``deriv(phi, omega)``, a
+change of ``beta`` moves ``psi``, not ``phi``).
+
 The chain's sign product says which way ``u`` pushes ``q``; its count of integrations (the *order*) says what
 the law feeds back: order 0 or 1 the error alone, order 2 (a force on a position) the error and the rate (a PD
 law). No chain (the model does not relate them) means no feedback through that control.
@@ -58,9 +62,12 @@ def _active(model: CompiledModel, state: Sequence[tuple[int, int]]) -> list[C.Co
 
 def edges_in(model: CompiledModel, state: Sequence[tuple[int, int]]) -> list[Edge]:
     """The relations of the rules active in ``state``, as signed edges (module docstring); nothing moves a
-    quantity the active rules hold constant."""
-    constant = {con.x[1] for con in _active(model, state) if isinstance(con, C.Constant)}
-    return [edge for edge in _relations(model, state) if edge[1] not in constant]
+    quantity the active rules hold constant, and only its rate moves an integrated one."""
+    active = _active(model, state)
+    constant = {con.x[1] for con in active if isinstance(con, C.Constant)}
+    integrated = {con.x[1] for con in active if isinstance(con, C.Deriv)}
+    return [edge for edge in _relations(model, state)
+            if edge[1] not in constant and not (edge[1] in integrated and edge[3] == 0)]
 
 
 def _relations(model: CompiledModel, state: Sequence[tuple[int, int]]) -> list[Edge]:

@@ -50,6 +50,15 @@ def _space_limits(abstraction: Abstraction, names: Sequence[str]) -> dict[str, t
     return out
 
 
+def unwrap(value: float, previous: float | None, period: float, limits: tuple[float, float]) -> float:
+    """A wrapped angle read continuously from ``previous`` while that stays within the quantity's space
+    (``limits``): a pole held at +pi that wobbles past it reads pi + 0.001, not -pi + 0.001 (another landmark)."""
+    if previous is None:
+        return value
+    near = previous + math.remainder(value - previous, period)
+    return near if limits[0] <= near <= limits[1] else value
+
+
 def commands(act: PlantAction, obs: Mapping[str, float], rates: Mapping[str, float]) -> tuple[str, dict[str, float]]:
     """(skill name, control -> command) of ``act`` for the observation: set-points plus engaged holds."""
     out = dict(act.setpoints)
@@ -71,7 +80,8 @@ def run_plan(plan: Any, problem: Any, plant: Plant, *, policy: PlantPolicy | Non
         raise ArgumentError(f"the plan is for model {plan.model.name!r}, not {problem.model.name!r}", field="plan")
     positive("max_time", max_time)
     abstraction = abstraction or Abstraction(plan.model)
-    policy = policy or derive_plant_policy(plan, plant.command_range, abstraction, values=values)
+    policy = policy or derive_plant_policy(plan, plant.command_range, abstraction, values=values,
+                                           periods=plant.periods)
     if not policy.actions:
         raise ArgumentError("the policy has no actions", field="policy")
     names = abstraction.names
@@ -86,9 +96,13 @@ def run_plan(plan: Any, problem: Any, plant: Plant, *, policy: PlantPolicy | Non
     reached, reason, t_goal, ticks = False, "time-out", None, 0
     sent = dict(policy.actions[0].setpoints)
     wall0 = time.perf_counter()
+    angles: dict[str, float] = {}
     while True:
         t = plant.time
-        obs = abstraction.complete({**plant.read(), **sent})
+        read = plant.read()
+        for n, period in plant.periods.items():
+            read[n] = angles[n] = unwrap(read[n], angles.get(n), period, limits[n])
+        obs = abstraction.complete({**read, **sent})
         state = abstraction(t, obs)
         rates = {**abstraction.rates, **plant.rates()}
         mags = tuple(m for m, _ in state)

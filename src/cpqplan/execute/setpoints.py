@@ -54,12 +54,17 @@ class Hold:
     kp: float  # command per unit of error
     kd: float  # command per unit/s of the quantity's rate (0 for order < 2)
     capture: float  # |error| within which the law runs
+    period: float | None = None  # an angle's period: the error is the shorter way round
+
+    def error(self, value: float) -> float:
+        gap = self.target - value
+        return gap if self.period is None else math.remainder(gap, self.period)
 
     def engaged(self, value: float) -> bool:
-        return abs(self.target - value) <= self.capture
+        return abs(self.error(value)) <= self.capture
 
     def law(self, value: float, rate: float) -> float:
-        return self.sign * (self.kp * (self.target - value) - self.kd * rate)
+        return self.sign * (self.kp * self.error(value) - self.kd * rate)
 
 
 @dataclass
@@ -146,7 +151,7 @@ def _capture(marks: tuple[float, ...], k: int) -> float:
 
 
 def holds(plan: Plan, start: int, end: int, last: bool, lms: Mapping[str, tuple[float, ...]],
-          command_range: CommandRange) -> list[Hold]:
+          command_range: CommandRange, periods: Mapping[str, float] | None = None) -> list[Hold]:
     """The feedback holds of the action from ``start`` to ``end`` (module docstring)."""
     model = plan.model
     out = []
@@ -169,14 +174,17 @@ def holds(plan: Plan, start: int, end: int, last: bool, lms: Mapping[str, tuple[
             kp = max(abs(lo), abs(hi)) / capture if math.isfinite(capture) and capture > 0 else 0.0
             if kp > 0 and math.isfinite(kp):
                 out.append(Hold(q.name, c.name, lms[q.name][mag // 2], found.sign, found.order, kp,
-                                kp * DAMPING_TIME if found.order >= 2 else 0.0, capture))
+                                kp * DAMPING_TIME if found.order >= 2 else 0.0, capture,
+                                (periods or {}).get(q.name)))
             break
     return out
 
 
 def derive_plant_policy(plan: Plan, command_range: CommandRange, abstraction: Abstraction | None = None, *,
-                        values: Sequence[Mapping[str, float]] | None = None) -> PlantPolicy:
-    """The generic `PlantPolicy` of ``plan`` (module docstring); ``command_range`` is the plant's."""
+                        values: Sequence[Mapping[str, float]] | None = None,
+                        periods: Mapping[str, float] | None = None) -> PlantPolicy:
+    """The generic `PlantPolicy` of ``plan`` (module docstring); ``command_range`` and ``periods`` are the
+    plant's."""
     model = plan.model
     abstraction = abstraction or Abstraction(model)
     lms = numeric_landmarks(model)
@@ -187,6 +195,7 @@ def derive_plant_policy(plan: Plan, command_range: CommandRange, abstraction: Ab
         points = {n: setpoint(plan, lms, action.end, n, 2 * abstraction.bands[n], values) for n in controls}
         out.append(PlantAction(
             number=action.number, start=action.start, end=action.end, controls=dict(action.controls),
-            setpoints=points, holds=holds(plan, action.start, action.end, k == len(acts) - 1, lms, command_range),
+            setpoints=points,
+            holds=holds(plan, action.start, action.end, k == len(acts) - 1, lms, command_range, periods),
             stages=stages(plan, action.start, action.end, lms, values)))
     return PlantPolicy(out)

@@ -83,7 +83,8 @@ def _evaluate(ctx: dict[str, Any], x: Sequence[float]) -> Evaluation:
     from ..plant import build_plant
 
     if "plant" not in ctx:
-        ctx["plant"] = build_plant(ctx["problem"].model, base=ctx["base"], seed=ctx["seed"])
+        ctx["plant"] = build_plant(ctx["problem"].model, base=ctx["base"], seed=ctx["seed"],
+                                  scenario=ctx["problem"].scenario)
         ctx["plant"].perturb(ctx["perturbation"])
     plant = ctx["plant"]
     plant.reset(ctx["seed"])
@@ -113,10 +114,10 @@ def learn_plant(plan: Any, problem: Any, *, base: Path | None = None, policy: Pl
     from ..plant import build_plant
 
     whole("budget", budget)
-    plant = build_plant(problem.model, base=base, seed=plant_seed)
+    plant = build_plant(problem.model, base=base, seed=plant_seed, scenario=problem.scenario)
     plant.perturb(perturbation)
     plant.reset(plant_seed)
-    policy = policy or derive_plant_policy(plan, plant.command_range, values=values)
+    policy = policy or derive_plant_policy(plan, plant.command_range, values=values, periods=plant.periods)
     space = plant_space(plan, policy, plant.command_range, with_plan=with_plan, refinement=refinement)
     plant.close()
     sampler = Sampler(space, chains=chains, seed=seed, start="policy" if with_plan else "random",

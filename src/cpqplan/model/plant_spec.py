@@ -18,10 +18,12 @@ class _Record(BaseModel):
 
 class Suite(_Record):
     """A task of the DeepMind Control Suite (``dm_control.suite.load(domain, task)``): its own MJCF, physics
-    stepping, initial-state distribution and reward."""
+    stepping, initial-state distribution and reward; ``scenarios`` names the task of a scenario whose own
+    initial state is another task's (the cart-pole's ``balance``)."""
 
     domain: str
     task: str
+    scenarios: dict[str, str] = Field(default_factory=dict)  # scenario -> task, where not ``task``
 
 
 class Reading(_Record):

@@ -208,6 +208,10 @@ class MujocoPlant:
         return tuple(self.drives)
 
     @property
+    def periods(self) -> dict[str, float]:
+        return {r.name: r.period * r.factor for r in self.reads if r.period is not None}
+
+    @property
     def episode(self) -> int | None:
         return self.spec.episode
 
@@ -324,15 +328,22 @@ def _suite_env(spec: PlantSpec, seed: int | None) -> Any:
     return suite.load(spec.suite.domain, spec.suite.task, task_kwargs={"random": seed})
 
 
-def build_plant(model: CompiledModel, base: Path | None = None, seed: int | None = None) -> MujocoPlant:
+def build_plant(model: CompiledModel, base: Path | None = None, seed: int | None = None,
+                scenario: str | None = None) -> MujocoPlant:
     """The plant of ``model``'s ``plant:`` section, reset (``seed``: a suite task's initial-state draw); an MJCF
-    file is relative to ``base`` (the model file's folder)."""
+    file is relative to ``base`` (the model file's folder); a suite plant runs ``scenario``'s task."""
     spec = model.spec.plant
     if spec is None:
         raise ModelError("the model has no plant: section, so nothing can execute its plans", source=model.source,
                          field="plant")
     env = None
     if spec.suite is not None:
+        unknown = sorted(set(spec.suite.scenarios) - set(model.spec.scenarios))
+        if unknown:
+            raise _fail(model, "suite.scenarios", f"no scenario {unknown[0]!r} in the model")
+        if scenario in spec.suite.scenarios:
+            task = spec.suite.model_copy(update={"task": spec.suite.scenarios[scenario]})
+            spec = spec.model_copy(update={"suite": task})
         try:
             env = _suite_env(spec, seed)
         except (ValueError, KeyError) as exc:

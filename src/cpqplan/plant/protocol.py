@@ -21,6 +21,7 @@ class Plant(Protocol):
     units: Mapping[str, str]  # quantity -> unit of every quantity `read` gives
     controls: tuple[str, ...]  # the control quantities `command` takes
     episode: int | None  # ticks an episode lasts (a run goes on past the goal until then), or None
+    periods: Mapping[str, float]  # quantity -> period (its unit) of the angles `read` wraps; empty if none
 
     @property
     def time(self) -> float:
