@@ -26,7 +26,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from timing import ROOT, provenance, report
+from timing import ROOT, provenance, report, write_record
 
 import cpqplan
 from cpqplan.execute import run_plan
@@ -34,7 +34,6 @@ from cpqplan.execute.abstraction import numeric_landmarks
 from cpqplan.execute.setpoints import PlantPolicy, derive_plant_policy
 from cpqplan.plant import build_plant
 from cpqplan.shipped import shipped_model
-from cpqplan.writing import write_json
 
 MODEL = shipped_model("cartpole")
 EPISODE_TIME = 12.0  # s, more than the suite's 1000 ticks of 10 ms
@@ -128,10 +127,7 @@ def main() -> None:
     summary = {k: v for k, v in record["pushes"].items() if not isinstance(v, list)}
     report([summary], "3. the swing-up's push magnitudes")
     report(record["pushes"]["best"], "3. best returns")
-    args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / f"cartpole-{record['date']}.json"
-    write_json(path, record)
-    print(f"wrote {path}")
+    write_record(args.out, "cartpole", record)
 
 
 if __name__ == "__main__":

@@ -36,7 +36,12 @@ from pathlib import Path
 from typing import Any
 
 from ortools.sat.python import cp_model
-from timing import alternating_medians, provenance, report  # benchmarks/timing.py (the script folder is on sys.path)
+from timing import (  # benchmarks/timing.py (the script folder is on sys.path)
+    alternating_medians,
+    provenance,
+    report,
+    write_record,
+)
 
 import cpqplan
 from cpqplan.engines import cpsat
@@ -46,7 +51,6 @@ from cpqplan.engines.cpsat.reach import Reachability
 from cpqplan.engines.cpsat.solve import SolverOptions, _solver
 from cpqplan.generators import tanks
 from cpqplan.status import Status
-from cpqplan.writing import write_json
 
 ROOT = Path(__file__).resolve().parents[1]
 STALLS = ROOT / "tests" / "corpus" / "stalls"
@@ -199,10 +203,7 @@ def main() -> None:
     report(record["limits"], "1. time limits while building (seconds; over = time / limit)")
     report(record["stalls"], f"2. stall models (seconds; ratio = variant / engine; capped at {args.cap:g} s)")
     report(record["caps"], "3. the initial-state check against the witness cap (one worker, at most 60 s)")
-    args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / f"limits-{record['date']}.json"
-    write_json(path, record)
-    print(f"wrote {path}")
+    write_record(args.out, "limits", record)
 
 
 if __name__ == "__main__":

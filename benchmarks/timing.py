@@ -64,3 +64,12 @@ def provenance() -> dict[str, Any]:
             "versions": {"python": platform.python_version(), "ortools": ortools.__version__,
                          "cpqplan": cpqplan.__version__},
             "commit": git("rev-parse", "HEAD"), "uncommitted_changes": bool(git("status", "--porcelain"))}
+
+
+def write_record(folder: Path, name: str, record: dict[str, Any]) -> Path:
+    """Write ``record`` as ``folder``/NAME-DATE.json (a dated record of docs/results) and say where."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}-{record['date']}.json"
+    write_json(path, record)
+    print(f"wrote {path}")
+    return path

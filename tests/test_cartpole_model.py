@@ -186,7 +186,7 @@ def test_the_command_line_plans_with_a_changed_gear_and_validates(tmp_path):
     planned = runner.invoke(app, ["plan", "cartpole", "-s", "swingup", "--set", "gear=12N", "--workers", "1",
                                   "--json", "--out", str(out)], catch_exceptions=False)
     assert planned.exit_code == 0
-    data = json.loads(planned.output)
+    data = json.loads(planned.stdout)
     assert data["status"] == "SOLVED_OPTIMALLY" and data["length"] == 2 * TRANSITIONS_PER_SWING
     assert data["set"] == {"gear": "12N"}
     checked = runner.invoke(app, ["validate", "cartpole", str(out), "-s", "swingup", "--set", "gear=12N"],

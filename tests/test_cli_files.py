@@ -109,7 +109,7 @@ def test_problem_file_errors_name_the_problem_file(tmp_path, stuck_tank):
 
 
 def test_a_plan_files_own_parameters_are_checked(tmp_path):
-    data = json.loads(run("plan", "bathtub", "--json").output)
+    data = json.loads(run("plan", "bathtub", "--json").stdout)
     path = tmp_path / "plan.json"
     for bad, code, reason in (("x", 5, "set: must map parameter names to values"),
                               ({"tub_height": "abc"}, 6, "set: the plan's parameters do not fit the model")):
@@ -120,7 +120,7 @@ def test_a_plan_files_own_parameters_are_checked(tmp_path):
 
 def test_a_closest_approach_is_validated_as_a_trajectory():
     result = run("plan", "bathtub", "--closest", "--horizon", "1", "--validate")
-    assert result.exit_code == 10  # SOLVED_SATISFICING: the goal is not reached
+    assert result.exit_code == 12  # no plan within the horizon: the trajectory is not a plan
     assert "goal not reached: closest approach" in text(result) and "validator: VALID" in text(result)
 
 
@@ -206,8 +206,9 @@ def test_a_report_folder_holds_only_this_runs_files(tmp_path):
     (out / "notes.txt").write_text("mine\n")
     result = run("run", "bathtub", "--max-horizon", "1", "-o", str(out))
     assert result.exit_code == 12  # no plan of length <= 1
-    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "rollout.csv", "summary.json", "summary.md"]
-    assert "Files: `summary.md`, `summary.json`" in (out / "summary.md").read_text()
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "report.html", "rollout.csv", "summary.json",
+                                                     "summary.md"]
+    assert "Files: `summary.md`, `summary.json`, `report.html`" in (out / "summary.md").read_text()
 
 
 def test_files_are_written_whole_or_not_at_all(tmp_path):

@@ -35,7 +35,7 @@ def test_run_without_a_simulator_plans_refines_and_reports(tmp_path):
     assert report.plan is not None and report.plan.length == 2 and not report.simulated
     assert report.refinement.status == "optimal" and report.rollout is None and report.success is None
     names = {p.name for p in (tmp_path / "r").iterdir()}
-    assert names == {"plan.json", "plan.png", "refinement.json", "summary.md", "summary.json"}
+    assert names == {"plan.json", "plan.png", "refinement.json", "summary.md", "summary.json", "report.html"}
     ref = json.loads((tmp_path / "r" / "refinement.json").read_text())
     assert ref["format"] == "cpqplan.refinement" and ref["status"] == "optimal" and len(ref["values"]) == 3
     assert "not simulated" in (tmp_path / "r" / "summary.md").read_text()

@@ -94,6 +94,7 @@ class TankPlant:
 
     def __init__(self) -> None:
         self.periods: dict[str, float] = {}
+        self.frame_period = 0.1
         self.reset()
 
     @property

@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import json
 import re
+import shlex
 import sys
 import time
 import traceback
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
@@ -22,6 +23,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from cpqplan.errors import CpqplanError, OutputError
+from cpqplan.provenance import provenance, versions
 from cpqplan.status import Status
 from cpqplan.writing import write_json, write_text
 
@@ -34,6 +36,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 console = Console()
 errors = Console(stderr=True)
 STATE = {"debug": False}
+MAX_BEHAVIOURS = 1000  # simulate's default: a tree a terminal can show
 
 
 class SemanticsChoice(StrEnum):
@@ -47,18 +50,25 @@ class HeuristicChoice(StrEnum):
     zero = "zero"
 
 
-ModelArg = Annotated[str, typer.Argument(help="A model file, or the name of a shipped model (see `cpqplan models`).")]
-ScenarioOpt = Annotated[str | None, typer.Option("--scenario", "-s", help="Scenario of the model to use (default: "
+ModelArg = Annotated[str, typer.Argument(metavar="MODEL",
+                                         help="A model file, or the name of a shipped model (see `cpqplan models`).")]
+ScenarioOpt = Annotated[str | None, typer.Option("--scenario", "-s", metavar="NAME", rich_help_panel="Problem",
+                                                 help="Scenario of the model to use (default: "
                                                  "the model's default scenario).")]
-ProblemOpt = Annotated[Path | None, typer.Option("--problem", help="A problem file (initial, goal, path, options) "
+ProblemOpt = Annotated[Path | None, typer.Option("--problem", metavar="FILE", rich_help_panel="Problem",
+                                                 help="A problem file (initial, goal, path, options) "
                                                  "instead of a scenario.")]
-SetOpt = Annotated[list[str] | None, typer.Option("--set", help="Override a parameter: NAME=VALUE with a unit, "
+SetOpt = Annotated[list[str] | None, typer.Option("--set", metavar="NAME=VALUE", rich_help_panel="Problem",
+                                                  help="Override a parameter: NAME=VALUE with a unit, "
                                                   "e.g. --set h=20cm or --set h=0.2m. Repeatable.")]
-SemOpt = Annotated[SemanticsChoice | None, typer.Option("--semantics", help="Transition semantics (default: the "
+SemOpt = Annotated[SemanticsChoice | None, typer.Option("--semantics", rich_help_panel="Problem",
+                                                        help="Transition semantics (default: the "
                                                         "scenario's, else bratko).")]
-QuantOpt = Annotated[bool | None, typer.Option("--quantitative/--qualitative", help="Switch the numeric layer on "
+QuantOpt = Annotated[bool | None, typer.Option("--quantitative/--qualitative", metavar="", rich_help_panel="Problem",
+                                               help="Switch the numeric layer on "
                                                "or off (default: the scenario's).")]
-JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of tables.")]
+JsonOpt = Annotated[bool, typer.Option("--json", metavar="", rich_help_panel="Output",
+                                       help="Print JSON instead of tables.")]
 
 
 def _executor_kind(value: str) -> str:
@@ -82,8 +92,52 @@ def _check_scheduler(executor: str, scheduler: str | None) -> None:
         raise typer.BadParameter(f"{scheduler!r} is not an address like tcp://HOST:PORT", param_hint="--scheduler")
 
 
+def _horizon_line(solve: dict[str, Any]) -> None:
+    """One line on stderr per solve of the horizon schedule, as it ends."""
+    seconds = solve.get("seconds")
+    took = "" if seconds is None else f" in {seconds:.2f} s"
+    errors.print(f"horizon {solve['horizon']}: {solve['status']}{took}", highlight=False)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, str | int | float | bool | type(None)):
+        return value
+    return [str(x) for x in value] if isinstance(value, list | tuple) else str(value)
+
+
+def invocation(ctx: typer.Context) -> dict[str, Any]:
+    """For an output file: the command line as given (an equivalent one: the arguments and the options set on
+    it, in the command's order) and every option's value, given or default."""
+    words = [f"cpqplan {ctx.info_name}"]
+    for param in ctx.command.params:
+        source = ctx.get_parameter_source(param.name) if param.name else None
+        if source is None or source.name != "COMMANDLINE":  # click's ParameterSource, wherever typer keeps it
+            continue
+        value = ctx.params[param.name]
+        if param.param_type_name == "argument":
+            words.append(str(value))
+        elif isinstance(value, bool):
+            words.append(param.opts[0] if value else (param.secondary_opts or param.opts)[0])
+        else:
+            for item in value if isinstance(value, list | tuple) else [value]:
+                words += [param.opts[0], str(item)]
+    return {"command": " ".join(shlex.quote(w) if i else w for i, w in enumerate(words)),
+            "arguments": {k: _plain(v) for k, v in ctx.params.items()}}
+
+
+def _version(asked: bool) -> None:
+    if asked:
+        found = versions()
+        console.print(f"cpqplan {found.pop('cpqplan')}", highlight=False)
+        console.print(", ".join(f"{name} {v}" for name, v in found.items()), highlight=False)
+        raise typer.Exit(0)
+
+
 @app.callback()
-def _main(debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks for errors.")] = False) -> None:
+def _main(debug: Annotated[bool, typer.Option("--debug", metavar="", help="Show tracebacks for errors.")] = False,
+          version: Annotated[bool, typer.Option("--version", metavar="", callback=_version, is_eager=True,
+                                                help="Print the versions of cpqplan and its solvers.")] = False,
+          ) -> None:
     STATE["debug"] = debug
 
 
@@ -122,6 +176,48 @@ def _load(model: str, scenario: str | None, problem: Path | None, overrides: dic
                         horizon=horizon, source=label)
 
 
+@app.command("params")
+def params_cmd(model: ModelArg, set_: SetOpt = None, as_json: JsonOpt = False) -> None:
+    """List a model's parameters (values with units, after --set; defaults as written) and its quantities
+    (unit, resolution, landmarks with values). A parameter may take any value with its unit that keeps
+    every quantity's landmarks in order (a value that does not is a model error, exit 3)."""
+    from cpqplan.model.loader import load_model
+    from cpqplan.shipped import resolve_model
+    from cpqplan.units import shown
+
+    try:
+        path, label = resolve_model(model)
+        compiled = load_model(path, overrides=_overrides(set_))
+    except typer.BadParameter:
+        raise
+    except Exception as exc:
+        _fail(exc)
+    params = [{"name": name, "value": shown(compiled.parameters[name]), "default": str(p.default),
+               "set": name in compiled.overrides, "doc": " ".join(p.doc.split())}
+              for name, p in compiled.spec.parameters.items()]
+    quantities = [{"name": q.name, "unit": q.unit, "resolution": q.resolution, "control": q.control,
+                   "landmarks": {lm: v for lm, v in zip(q.landmarks, q.values, strict=True)}}
+                  for q in compiled.quantities]
+    if as_json:
+        console.print_json(json.dumps({"format": "cpqplan.params", "model": compiled.name, "parameters": params,
+                                       "quantities": quantities}))
+        return
+    table = Table(title=f"{label}: parameters", header_style="bold")
+    for col in ("parameter", "value", "default", "description"):
+        table.add_column(col, overflow="fold")
+    for p in params:
+        table.add_row(p["name"], p["value"] + (" (set)" if p["set"] else ""), p["default"], p["doc"])
+    console.print(table)
+    table = Table(title=f"{label}: quantities", header_style="bold")
+    for col in ("quantity", "unit", "landmarks (values)"):
+        table.add_column(col, overflow="fold")
+    for q in quantities:
+        marks = ", ".join(lm if v is None or abs(v) == float("inf") else f"{lm} {v:.4g}"
+                          for lm, v in q["landmarks"].items())
+        table.add_row(q["name"] + (" (control)" if q["control"] else ""), q["unit"], marks)
+    console.print(table)
+
+
 @app.command("models")
 def models_cmd(as_json: JsonOpt = False) -> None:
     """List the shipped models and their scenarios."""
@@ -144,7 +240,7 @@ def models_cmd(as_json: JsonOpt = False) -> None:
         table.add_column(col, overflow="fold")
     for row in rows:
         scen = sorted(row["scenarios"], key=lambda s: s != row["default"])
-        table.add_row(row["name"], ", ".join(scen), row["doc"][:160])
+        table.add_row(row["name"], ", ".join(scen), render.first_sentence(row["doc"]))
     console.print(table)
 
 
@@ -170,48 +266,64 @@ def _horizon(text: str | None) -> int | str | None:
 
 @app.command("plan")
 def plan_cmd(
+    ctx: typer.Context,
     model: ModelArg,
     scenario: ScenarioOpt = None,
     problem: ProblemOpt = None,
     set_: SetOpt = None,
     semantics: SemOpt = None,
     quantitative: QuantOpt = None,
-    engine: Annotated[EngineChoice, typer.Option(
+    engine: Annotated[EngineChoice, typer.Option(rich_help_panel="Engine",
         help="cpsat (bounded-horizon CP-SAT model), astar (explicit A*) or bfs (explicit breadth-first).")
     ] = EngineChoice.cpsat,
-    horizon: Annotated[str | None, typer.Option(
+    horizon: Annotated[str | None, typer.Option(rich_help_panel="Engine", metavar="N|auto",
         help="Plan length bound in transitions, or 'auto' (cpsat: grow the horizon; default: the scenario's, "
              "else auto).")] = None,
-    max_horizon: Annotated[int, typer.Option(min=0, help="Largest horizon 'auto' tries.")] = 256,
-    growth: Annotated[str, typer.Option(help="How 'auto' grows the horizon: geometric (doubling) or linear.")
+    max_horizon: Annotated[int, typer.Option(rich_help_panel="Engine", metavar="N", min=0,
+                                             help="Largest horizon 'auto' tries.")] = 256,
+    growth: Annotated[str, typer.Option(rich_help_panel="Engine", metavar="geometric|linear",
+                                        help="How 'auto' grows the horizon: geometric (doubling) or linear.")
                       ] = "geometric",
-    heuristic: Annotated[HeuristicChoice | None, typer.Option(
+    heuristic: Annotated[HeuristicChoice | None, typer.Option(rich_help_panel="Engine",
         help="astar: max (MaxQMD, admissible; the default), total (TotalQMD, not admissible), zero (uniform cost)."
     )] = None,
-    qmd: Annotated[QmdChoice, typer.Option(
+    qmd: Annotated[QmdChoice, typer.Option(rich_help_panel="Objective",
         help="cpsat: QMD to the goal as a secondary objective (summed over the steps before the goal).")
     ] = QmdChoice.none,
-    min_actions: Annotated[bool, typer.Option("--min-actions", help="cpsat: prefer fewer control changes.")] = False,
+    min_actions: Annotated[bool, typer.Option("--min-actions", metavar="", rich_help_panel="Objective",
+                                              help="cpsat: prefer fewer control changes.")] = False,
     gentle: Annotated[bool, typer.Option(
-        "--gentle", help="cpsat, last tie-break: controls as close to their initial values as possible.")] = False,
+        "--gentle", metavar="", rich_help_panel="Objective",
+        help="cpsat, last tie-break: controls as close to their initial values as possible.")] = False,
     closest: Annotated[bool, typer.Option(
-        "--closest", help="cpsat, fixed horizon: if the goal is out of reach, return the closest approach.")] = False,
+        "--closest", metavar="", rich_help_panel="Objective",
+        help="cpsat, fixed horizon: if the goal is out of reach, return the closest approach.")] = False,
     enumerate_all: Annotated[bool, typer.Option(
-        "--all", help="cpsat: list every plan of the minimal length.")] = False,
-    count: Annotated[bool, typer.Option("--count", help="cpsat: count the plans of the minimal length.")] = False,
-    workers: Annotated[int | None, typer.Option(min=1, help="cpsat worker threads (default: all cores).")] = None,
-    seed: Annotated[int, typer.Option(help="cpsat random seed (reproducible with --workers 1).")] = 0,
-    transitions: Annotated[str | None, typer.Option(
+        "--all", metavar="", rich_help_panel="Objective",
+        help="cpsat: list every plan of the minimal length.")] = False,
+    count: Annotated[bool, typer.Option("--count", metavar="", rich_help_panel="Objective",
+                                        help="cpsat: count the plans of the minimal length.")] = False,
+    workers: Annotated[int, typer.Option(rich_help_panel="Engine", metavar="N", min=1,
+                                         help="cpsat worker threads (1: the same plan on any machine).")] = 1,
+    seed: Annotated[int, typer.Option(rich_help_panel="Engine", metavar="S",
+                                      help="cpsat random seed (reproducible with --workers 1).")] = 0,
+    transitions: Annotated[str | None, typer.Option(rich_help_panel="Engine", metavar="clauses|table",
         help="cpsat transition encoding: clauses (default) or table.")] = None,
-    timeout: Annotated[float | None, typer.Option(min=0, help="Seconds before giving up (status TIMEOUT).")] = None,
-    max_expansions: Annotated[int | None, typer.Option(min=1, help="astar/bfs expansion budget.")] = None,
-    max_memory: Annotated[float | None, typer.Option(
+    timeout: Annotated[float | None, typer.Option(rich_help_panel="Limits", metavar="SECONDS", min=0,
+                                                  help="Seconds before giving up (status TIMEOUT).")] = None,
+    max_expansions: Annotated[int | None, typer.Option(rich_help_panel="Limits", metavar="N", min=1,
+                                                       help="astar/bfs expansion budget.")] = None,
+    max_memory: Annotated[float | None, typer.Option(rich_help_panel="Limits", metavar="MIB",
         min=1, help="astar/bfs: peak memory budget in MiB (status MEMOUT).")] = None,
-    verbose: Annotated[bool, typer.Option("--verbose", help="cpsat: print the solver's search log.")] = False,
-    out: Annotated[Path | None, typer.Option("--out", "-o", callback=output_file,
-                                             help="Write the plan JSON here.")] = None,
+    verbose: Annotated[bool, typer.Option("--verbose", metavar="", rich_help_panel="Output",
+                                          help="cpsat: print the solver's search log.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", metavar="", rich_help_panel="Output",
+                                        help="No progress lines (on stderr).")] = False,
+    out: Annotated[Path | None, typer.Option("--out", "-o", rich_help_panel="Output", metavar="FILE",
+                                             callback=output_file, help="Write the plan JSON here.")] = None,
     validate: Annotated[bool, typer.Option(
-        "--validate", help="Check the plan with the independent validator.")] = False,
+        "--validate", metavar="", rich_help_panel="Output",
+        help="Check the plan with the independent validator.")] = False,
     as_json: JsonOpt = False,
 ) -> None:
     """Find a shortest plan from the initial state to the goal."""
@@ -246,7 +358,7 @@ def plan_cmd(
                        heuristic=(heuristic or HeuristicChoice.max).value, qmd=qmd.value, min_actions=min_actions,
                        gentle=gentle, closest=closest, workers=workers, seed=seed, timeout=left,
                        max_expansions=max_expansions, max_memory_mb=max_memory, verbose=verbose,
-                       **encoding)
+                       progress=None if quiet else _horizon_line, **encoding)
         verdict = None
         if validate and result.plan is not None:  # a closest approach is checked as a trajectory
             verdict = validate_plan(prob, result.plan, reach_goal=not result.stats.get("closest_approach", False))
@@ -263,6 +375,7 @@ def plan_cmd(
         _fail(exc)
     data = result.plan.to_dict(result.status, result.stats) if result.plan else {
         "format": "cpqplan.result", "status": result.status.value, "reason": result.reason, "stats": result.stats}
+    data["provenance"] = {**invocation(ctx), **data.get("provenance", provenance())}
     if verdict is not None:
         data["validation"] = verdict.to_dict()
     if enumerate_all:
@@ -288,7 +401,8 @@ def plan_cmd(
             write_json(out, data)
         except OutputError as exc:
             _fail(exc)
-    raise typer.Exit(result.status.exit_code)
+    missed = result.stats.get("closest_approach", False)  # a trajectory, not a plan: no plan within the horizon
+    raise typer.Exit(Status.UNSOLVABLE_INCOMPLETELY.exit_code if missed else result.status.exit_code)
 
 
 @app.command("simulate")
@@ -300,9 +414,12 @@ def simulate_cmd(
     set_: SetOpt = None,
     semantics: SemOpt = None,
     quantitative: QuantOpt = None,
-    hold_controls: Annotated[bool, typer.Option("--hold-controls/--free-controls", help="Keep every control "
+    hold_controls: Annotated[bool, typer.Option("--hold-controls/--free-controls", metavar="",
+                                                help="Keep every control "
                                                 "quantity at its initial value (QSIM under one action), or let "
                                                 "the controls move too.")] = True,
+    max_behaviours: Annotated[int, typer.Option(min=1, help="Stop after this many behaviours (and say so).")
+                              ] = MAX_BEHAVIOURS,
     as_json: JsonOpt = False,
 ) -> None:
     """List every behaviour from the initial state up to a depth (as a tree)."""
@@ -310,7 +427,7 @@ def simulate_cmd(
 
     try:
         prob = _load(model, scenario, problem, _overrides(set_), semantics, quantitative)
-        sim = simulate(prob, depth, hold_controls=hold_controls)
+        sim = simulate(prob, depth, hold_controls=hold_controls, max_behaviours=max_behaviours)
     except typer.BadParameter:
         raise
     except Exception as exc:
@@ -323,6 +440,8 @@ def simulate_cmd(
                            for b in sim.behaviours]}))
     else:
         render.print_simulation(console, sim)
+    if sim.truncated:
+        errors.print(f"stopped at {max_behaviours} behaviours (--max-behaviours): there may be more")
 
 
 @app.command("validate")
@@ -415,13 +534,18 @@ def sweep_cmd(
         console.print_json(json.dumps([r.flat() for r in rows]))
         return
     table = Table(title=f"sweep of {label} ({engine.value})", header_style="bold")
-    for col in (*sets, "horizon", "status", "length", "objective", "seconds", "branches", "conflicts", "expanded"):
-        table.add_column(col)
+    cells = []
     for r in rows:
         objective = ", ".join(f"{k} {v}" for k, v in r.objective.items() if k != "length") or "-"
-        table.add_row(*r.config.values(), str(r.horizon), r.status + (f" ({r.error})" if r.error else ""),
-                      _cell(r.length), objective, f"{r.seconds:.3f}", _cell(r.branches), _cell(r.conflicts),
-                      _cell(r.expanded))
+        cells.append([*r.config.values(), str(r.horizon),
+                      render.short_status(r.status) + (f" ({r.error})" if r.error else ""), _cell(r.length),
+                      objective, f"{r.seconds:.3f}", _cell(r.branches), _cell(r.conflicts), _cell(r.expanded)])
+    heads = (*sets, "horizon", "status", "length", "objective", "time (s)", "branches", "conflicts", "expanded")
+    keep = [k for k, head in enumerate(heads) if k < len(sets) + 3 or any(c[k] != "-" for c in cells)]
+    for k in keep:
+        table.add_column(heads[k], overflow="fold")
+    for c in cells:
+        table.add_row(*(c[k] for k in keep))
     console.print(table)
 
 
@@ -451,7 +575,7 @@ def generate_cmd(
     family: Annotated[str, typer.Argument(help="Model family: tanks (the N-tank cascade).")],
     size: Annotated[int, typer.Argument(min=1, help="Its size (number of tanks).")],
     out: Annotated[Path, typer.Option("--out", "-o", callback=output_file, help="The model file to write.")],
-    quantitative: Annotated[bool, typer.Option("--quantitative/--qualitative",
+    quantitative: Annotated[bool, typer.Option("--quantitative/--qualitative", metavar="",
                                                help="The scenario's numeric layer.")] = False,
 ) -> None:
     """Write a generated model of any size (for scaling measurements)."""

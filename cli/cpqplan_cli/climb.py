@@ -21,9 +21,9 @@ EXECUTION_FAILED = 7  # the plan was executed and the robot did not reach the go
 def climb_cmd(
     step_height: Annotated[str, typer.Option(help="Step height: a number in cm, or with a unit (0.2m).")] = "20",
     start: Annotated[str, typer.Option(help="The model's scenario: forward (facing the step) or reverse.")] = "forward",
-    quantitative: Annotated[bool, typer.Option("--quantitative/--qualitative",
+    quantitative: Annotated[bool, typer.Option("--quantitative/--qualitative", metavar="",
                                                help="Plan with the numeric layer (or qualitatively only).")] = True,
-    refine_plan: Annotated[bool, typer.Option("--refine/--no-refine",
+    refine_plan: Annotated[bool, typer.Option("--refine/--no-refine", metavar="",
                                               help="Refine the plan's numbers (cvxpy) before executing.")] = True,
     video: Annotated[Path | None, typer.Option(
         callback=output_file, help="Write a video of the rollout here: .gif, .mp4 where ffmpeg is installed, "
@@ -38,7 +38,7 @@ def climb_cmd(
                                                      "run).")] = 1,
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried.")] = 40,
     max_time: Annotated[float, typer.Option(min=1, help="Simulated seconds before the rollout times out.")] = 120.0,
-    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", metavar="", help="Print the summary as JSON.")] = False,
 ) -> None:
     """Plan -> refine -> execute the step climb in MuJoCo -> report (success or why not)."""
     from cpqplan.climb import climb, height_text
@@ -59,9 +59,12 @@ def climb_cmd(
     if start not in ("forward", "reverse"):
         raise typer.BadParameter(f"{start!r}: use forward or reverse", param_hint="--start")
     try:
-        with console.status("planning, refining, executing...", spinner="dots"):
+        words = {"plan": f"planning and refining the {step_height} climb", "execute": "executing it on the "
+                 f"simulated robot (up to {max_time:g} s simulated)" + (", recording" if video else "")}
+        with console.status(words["plan"], spinner="dots") as status:
             report = climb(step_height, start=start, quantitative=quantitative, model=model, workers=workers,
-                           max_horizon=max_horizon, refine_plan=refine_plan, max_time=max_time, record=video)
+                           max_horizon=max_horizon, refine_plan=refine_plan, max_time=max_time, record=video,
+                           progress=lambda stage: status.update(words[stage]))
         summary = report.summary()
         if out is not None:
             if report.plan is not None:

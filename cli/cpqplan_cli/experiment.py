@@ -30,17 +30,22 @@ def table2_cmd(
     max_horizon: Annotated[int, typer.Option(min=1, help="Largest plan length tried (the 'no plan' bound).")] = 40,
     astar_timeout: Annotated[float, typer.Option(min=0, help="Also try the explicit A* (MaxQMD) with this time "
                                                             "budget per row, seconds (0: do not).")] = 10.0,
-    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of tables.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", metavar="", help="Print JSON instead of tables.")] = False,
 ) -> None:
     """Table 2: the plan each configuration gets (approach, fall prevention, initial turn)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
     from cpqplan.experiments.table2 import CONFIGURATIONS, explicit_text, markdown, run_table2
 
     from .app import _fail
 
     try:
-        with console.status("planning...", spinner="dots") as status:
+        with Progress(TextColumn("Table 2"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.description}"),
+                      TimeElapsedColumn(), console=console, transient=True) as bar:
+            task = bar.add_task("", total=len(CONFIGURATIONS))
+
             def progress(row) -> None:
-                status.update(f"planned {row.config.name} ({row.seconds:.1f} s)")
+                bar.update(task, advance=1, description=f"{row.config.name}: {row.seconds:.1f} s")
             rows = run_table2(model=model, workers=workers, max_horizon=max_horizon, astar_timeout=astar_timeout,
                               on_row=progress)
         data = {"format": "cpqplan.table2", "rows": [r.as_dict() for r in rows]}
@@ -53,8 +58,9 @@ def table2_cmd(
         console.print_json(json.dumps(data))
         return
     table = Table(title="Table 2: the plan each configuration gets", header_style="bold")
-    for col in ("quant.", "step", "start", "paper", "cpqplan", "transitions", "s", "valid", "agrees", "explicit A*"):
-        table.add_column(col)
+    for col in ("quant.", "step", "start", "paper", "cpqplan", "transitions", "time (s)", "valid", "agrees",
+                "explicit A*"):
+        table.add_column(col, overflow="fold")
     for r in rows:
         c = r.config
         table.add_row("yes" if c.quantitative else "no", c.step_height or "-", c.start, c.paper,
@@ -87,7 +93,7 @@ def table5_cmd(
     astar_timeout: Annotated[float, typer.Option(min=0.1, help="The explicit A*'s time budget per cell, "
                                                                "seconds.")] = 20.0,
     astar_memory: Annotated[float, typer.Option(min=64, help="The explicit A*'s peak memory budget, MiB.")] = 2048.0,
-    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of the table.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", metavar="", help="Print JSON instead of the table.")] = False,
 ) -> None:
     """Table 5: planning effort by goal variables, heuristic (MaxQMD/TotalQMD) and mode."""
     from rich.progress import Progress

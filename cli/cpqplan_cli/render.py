@@ -2,17 +2,37 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from rich.console import Console
 from rich.table import Table
 from rich.tree import Tree
 
-from cpqplan.engines.explicit.planner import PlanResult
-from cpqplan.engines.explicit.simulate import Simulation
-from cpqplan.plan import Plan
+SHORT_STATUS = {"SOLVED_OPTIMALLY": "optimal", "SOLVED_SATISFICING": "plan", "UNSOLVABLE_PROVEN": "none (proven)",
+                "UNSOLVABLE_INCOMPLETELY": "no plan", "TIMEOUT": "time-out", "MEMOUT": "out of memory",
+                "UNSUPPORTED_PROBLEM": "unsupported", "INTERNAL_ERROR": "error"}
+WORDS = 120  # characters of a description a table shows, cut at a word
 
 
-def _fmt(value: float | None) -> str:
-    return "?" if value is None else f"{value:g}"
+def short_status(status: str) -> str:
+    """A planner status as a table cell of at most 13 characters (the JSON keeps the full name)."""
+    return SHORT_STATUS.get(status, status)
+
+
+def first_sentence(text: str, limit: int = WORDS) -> str:
+    """The text's first sentence, cut at a word boundary with an ellipsis if it is longer than ``limit``."""
+    text = " ".join(text.split())
+    end = text.find(". ")
+    sentence = text if end < 0 else text[:end + 1]
+    if len(sentence) <= limit:
+        return sentence
+    return sentence[:limit].rsplit(" ", 1)[0].rstrip(",;:") + " …"
+
+
+if TYPE_CHECKING:  # the engines load pint and the model layer: not for `cpqplan --help`
+    from cpqplan.engines.explicit.planner import PlanResult
+    from cpqplan.engines.explicit.simulate import Simulation
+    from cpqplan.plan import Plan
 
 
 WIDE = 10  # more quantities than this: show each state's changes instead of every value
@@ -37,9 +57,8 @@ def changes_table(plan: Plan, title: str = "") -> Table:
     table = Table(title=title or None, header_style="bold")
     table.add_column("#", justify="right")
     table.add_column("values (state 0) / changes", overflow="fold")
-    for i in range(len(plan.states)):
-        shown = [q for q in plan.model.quantities if i == 0 or plan.states[i][q.index] != plan.states[i - 1][q.index]]
-        table.add_row(str(i), ", ".join(f"{q.name}={plan.label(i, q.index)}" for q in shown))
+    for i, text in enumerate(plan.changes()):
+        table.add_row(str(i), text)
     return table
 
 
@@ -50,16 +69,10 @@ def actions_table(plan: Plan) -> Table | None:
     table = Table(title="Actions (control values held over states start..end)", header_style="bold")
     table.add_column("Action", justify="right")
     table.add_column("states")
-    names = list(actions[0].controls)
-    for name in names:
-        table.add_column(name)
-    for a in actions:
-        cells = []
-        for name in names:
-            lo, hi = a.ranges.get(name, (None, None))
-            rng = f"  [{_fmt(lo)}, {_fmt(hi)}]" if (lo, hi) != (None, None) else ""
-            cells.append(a.controls[name] + rng)
-        table.add_row(str(a.number), f"{a.start}..{a.end}", *cells)
+    for name in actions[0].controls:  # the numeric ranges are in the quantity's unit
+        table.add_column(plan.control_heading(name), overflow="fold")
+    for number, states, cells in plan.action_rows():
+        table.add_row(str(number), states, *cells)
     return table
 
 
@@ -92,7 +105,7 @@ def print_result(console: Console, result: PlanResult) -> None:
 def print_simulation(console: Console, sim: Simulation, max_nodes: int = 400) -> None:
     counts = ", ".join(f"{n} {end}" for end, n in sorted(sim.counts().items()))
     console.print(f"[bold]{len(sim.behaviours)} behaviour(s)[/bold] ({counts}); "
-                  f"{sim.states_generated} states generated" + ("; TRUNCATED" if sim.truncated else ""))
+                  f"{sim.states_generated} states generated" + ("; stopped at the limit" if sim.truncated else ""))
     if not sim.behaviours:
         return
     model = sim.behaviours[0].plan.model
@@ -112,3 +125,5 @@ def print_simulation(console: Console, sim: Simulation, max_nodes: int = 400) ->
             parent = branches[key]
         parent.add(f"[bold]behaviour {number}: {b.end}[/bold] after {b.plan.length} transitions")
     console.print(tree)
+    if shown >= max_nodes:
+        console.print(f"[dim](the tree shows the first {max_nodes} states; --json lists every behaviour)[/dim]")

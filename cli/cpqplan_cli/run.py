@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from .app import JsonOpt, ModelArg, QuantOpt, ScenarioOpt, SetOpt, _fail, _overrides
+from .app import JsonOpt, ModelArg, QuantOpt, ScenarioOpt, SetOpt, _fail, _overrides, invocation
 from .climb import EXECUTION_FAILED
 from .output import output_folder
 
@@ -17,6 +17,7 @@ console = Console()
 
 
 def run_cmd(
+    ctx: typer.Context,
     model: ModelArg,
     scenario: ScenarioOpt = None,
     set_: SetOpt = None,
@@ -35,10 +36,10 @@ def run_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """The whole pipeline on one problem; writes plan, policy, rollout, plots, video and a summary."""
-    from rich.markdown import Markdown
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.table import Table
 
-    from cpqplan.pipeline import markdown, run
+    from cpqplan.pipeline import markdown_rows, run
 
     if video is not None:
         from cpqplan.plant.render import video_problem
@@ -59,14 +60,20 @@ def run_cmd(
 
             report = run(model, scenario, overrides=overrides, quantitative=quantitative, out=out, workers=workers,
                          max_horizon=max_horizon, perturbation=perturb, learn_budget=learn_budget,
-                         max_time=max_time, video=video, progress=tell)
+                         max_time=max_time, video=video, progress=tell, invocation=invocation(ctx))
     except Exception as exc:
         _fail(exc)
     if as_json:
         console.print_json(json.dumps(report.summary()))
     else:
-        console.print(Markdown(markdown(report)))
-        console.print(f"report folder: {out}", highlight=False)
+        title = report.model + (f", scenario {report.problem.scenario}" if report.problem.scenario else "")
+        table = Table(title=title, header_style="bold")
+        for col, justify in (("stage", "left"), ("result", "left"), ("time (s)", "right")):
+            table.add_column(col, justify=justify, overflow="fold")
+        for row in markdown_rows(report):
+            table.add_row(*row)
+        console.print(table)
+        console.print(f"report folder: {out} (report.html: everything on one page)", highlight=False)
     if report.plan is None:
         raise typer.Exit(report.status.exit_code)
     if report.success is False:

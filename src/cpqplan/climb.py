@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -102,12 +103,16 @@ def plan_climb(step_height: str, *, start: str = "forward", quantitative: bool =
 
 def climb(step_height: str, *, start: str = "forward", quantitative: bool = True, model: str | Path | None = None,
           workers: int = 1, max_horizon: int = 40, refine_plan: bool = True, max_time: float = 120.0,
-          record: str | Path | None = None) -> ClimbReport:
-    """Plan, refine (`plan_climb`) and execute the climb of a step of ``step_height``."""
+          record: str | Path | None = None, progress: Callable[[str], None] | None = None) -> ClimbReport:
+    """Plan, refine (`plan_climb`) and execute the climb of a step of ``step_height``; ``progress`` is told
+    each stage as it begins ("plan", then "execute")."""
+    tell = progress or (lambda stage: None)
+    tell("plan")
     report = plan_climb(step_height, start=start, quantitative=quantitative, model=model, workers=workers,
                         max_horizon=max_horizon, refine_plan=refine_plan)
     if report.plan is None:
         return report
+    tell("execute")
     report.rollout = execute(report.plan, report.problem, max_time=max_time, record=record,
                              values=report.refined_values)
     return report

@@ -14,8 +14,10 @@ best policy found is executed again. With ``out`` it writes a report folder:
 | ``policy.json`` | the executed policy: per action set-points, end condition, time-out |
 | ``rollout.csv``, ``rollout.json``, ``rollout.png`` | the final rollout's series, record and plot |
 | ``learning.json`` | the learner's trials (when it ran) |
-| ``climb.gif`` / ``.mp4`` / ``.png`` | a video of the final rollout, or a still of six frames (``video``) |
-| ``summary.md``, ``summary.json`` | what happened at each stage, with timings |
+| ``video.gif`` / ``.mp4`` / ``.png`` | a video of the final rollout, or a still of six frames (``video``) |
+| ``summary.md``, ``summary.json`` | what happened at each stage, with timings, how the run was made (command,
+  workers, seed, versions) and the parameters |
+| ``report.html`` | all of it on one self-contained page, pictures and video inside (`report_html`) |
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from .execute import Rollout
 from .jsonfile import MAX_JSON_BYTES, read_text
 from .model.problem import Problem, load_problem
 from .plan import Plan
+from .provenance import of_result
 from .refine import Refinement, optimal_values, refine_or_reason
 from .robot.executor import execute
 from .robot.policy import Policy, derive_policy
@@ -45,7 +48,8 @@ from .writing import write_json, write_text
 Progress = Callable[[str, int, int], None]  # (stage, done, total)
 VIDEOS = ("gif", "mp4", "png")
 REPORT_FILES = ("plan.json", "plan.png", "refinement.json", "policy.json", "rollout.csv", "rollout.json",
-                "rollout.png", "learning.json", *(f"climb.{kind}" for kind in VIDEOS), "summary.md", "summary.json")
+                "rollout.png", "learning.json", *(f"video.{kind}" for kind in VIDEOS), "summary.md", "summary.json",
+                "report.html")
 STAGES = ("plan", "refine", "execute", "learn", "report")
 
 
@@ -68,6 +72,7 @@ class RunReport:
     stages: dict[str, float] = field(default_factory=dict)
     files: list[str] = field(default_factory=list)
     video: Path | None = None  # the video or still this run recorded
+    invocation: dict[str, Any] = field(default_factory=dict)  # the command line that ran it (command, arguments)
 
     @property
     def plan(self) -> Plan | None:
@@ -91,7 +96,8 @@ class RunReport:
             "simulated": self.simulated, "success": self.success,
             "episode_return": None if self.rollout is None else self.rollout.metrics.get("episode_return"),
             "trials": None if self.learning is None else self.learning.trials,
-            "stages_s": {k: round(v, 3) for k, v in self.stages.items()}}
+            "stages_s": {k: round(v, 3) for k, v in self.stages.items()},
+            "provenance": {**self.invocation, **of_result(self.result.stats)}}
         if plan is not None and plan.model.name == "negotiator_step":
             from .domains.negotiator import classify
 
@@ -115,7 +121,8 @@ class RunReport:
 def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[str, str] | None = None,
         quantitative: bool | None = None, out: str | Path | None = None, workers: int = 1, max_horizon: int = 40,
         perturbation: Any = None, learn_budget: int = 200, learn_chains: int = 4, max_time: float = 120.0,
-        video: str | None = None, progress: Progress | None = None) -> RunReport:
+        video: str | None = None, progress: Progress | None = None,
+        invocation: Mapping[str, Any] | None = None) -> RunReport:
     """Run the pipeline (module docstring) on ``model`` (a file or a shipped model's name) and ``scenario``.
 
     ``perturbation`` (a `cpqplan.learn.Perturbation`, or a seed for ``sample_perturbation``) executes on a
@@ -144,7 +151,8 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     began = time.perf_counter()
     result = solve(problem, engine="cpsat", workers=workers, min_actions=True, gentle=True,
                    max_horizon=max_horizon)
-    report = RunReport(str(model), scenario, problem, result, stages={"plan": time.perf_counter() - began})
+    report = RunReport(str(model), problem.scenario, problem, result, stages={"plan": time.perf_counter() - began},
+                       invocation=dict(invocation or {}))
     tell("plan", 1, 1)
     if result.plan is not None:
         _refine(report)
@@ -177,7 +185,7 @@ def has_plant(model: Any) -> bool:
 def _recording(video: str | None, out: str | Path | None) -> Path | None:
     """Where this run's video goes (None: none asked for); an earlier run's recording there is removed first, so
     only one made now stands in the report."""
-    record = None if video is None or out is None else Path(out) / f"climb.{video}"
+    record = None if video is None or out is None else Path(out) / f"video.{video}"
     if record is not None and record.name in earlier_report_files(Path(out)):
         record.unlink()
     return record
@@ -284,28 +292,50 @@ def policy_dict(policy: Policy) -> dict[str, Any]:
             "speed": getattr(policy, "speed_quantity", None), "actions": actions}
 
 
-def markdown(report: RunReport) -> str:
+def markdown_rows(report: RunReport) -> list[tuple[str, str, str]]:
+    """(stage, result, seconds) of every stage that ran: summary.md's table and report.html's."""
     s = report.summary()
-    lines = [f"# {report.model}" + (f", scenario {report.scenario}" if report.scenario else ""), "",
-             "| stage | result | s |", "|---|---|---|"]
     plan = report.plan
-    lines.append(f"| plan | {s['plan_status']}" + (f": {plan.length} transitions, {s['actions']} actions"
-                                                     if plan else "") + (f", {s['approach']}" if "approach" in s
-                                                                          else "") +
-                 f" | {report.stages.get('plan', 0):.2f} |")
-    if "refinement" in s:
-        r = s["refinement"]
-        what = r["status"] + (f", {r['total_duration_s']:.1f} s planned" if r.get("total_duration_s") else "")
-        lines.append(f"| refine | {what} | {report.stages.get('refine', 0):.2f} |")
+    seconds = {k: f"{v:.2f}" for k, v in report.stages.items()}
+    rows = [("plan", s["plan_status"] + (f": {plan.length} transitions, {s['actions']} actions" if plan else "")
+             + (f", {s['approach']}" if "approach" in s else ""), seconds.get("plan", "-"))]
+    if (text := refinement_text(report)) is not None:
+        rows.append(("refine", text, seconds.get("refine", "-")))
     if report.first_rollout is not None:
-        lines.append(f"| execute | {_rollout_text(report.first_rollout)} | {report.stages.get('execute', 0):.2f} |")
+        rows.append(("execute", _rollout_text(report.first_rollout), seconds.get("execute", "-")))
     elif plan is not None and not report.simulated:
-        lines.append("| execute | not simulated: the model has no simulator | - |")
+        rows.append(("execute", "not simulated: the model has no simulator", "-"))
     if report.learning is not None:
         lr = report.learning
         what = f"success at trial {lr.trials}" if lr.success else f"no success in {lr.count} trials"
-        lines.append(f"| learn | {what} (best reward {lr.best_reward:.1f}) | {report.stages.get('learn', 0):.2f} |")
-        lines.append(f"| final rollout | {_rollout_text(report.rollout)} | - |")
+        rows.append(("learn", f"{what} (best reward {lr.best_reward:.1f})", seconds.get("learn", "-")))
+        rows.append(("final rollout", _rollout_text(report.rollout), "-"))
+    return rows
+
+
+def refinement_text(report: Any) -> str | None:
+    """The refinement's outcome in words, with its diagnosis: what it relaxed, whether the rates agree."""
+    ref = report.refinement
+    if ref is None:
+        return f"failed: {report.refinement_error}" if report.refinement_error else None
+    if ref.status == "infeasible":
+        relaxed = ", ".join(f"{v.group.label} (by {v.slack:.3g})" for v in ref.infeasible[:10])
+        return f"infeasible: the plan's numbers hold only with these constraints relaxed: {relaxed or 'none named'}"
+    total = f", {ref.total_duration:.2f} s planned" if ref.total_duration is not None else ""
+    rates = ("the rates agree with distance over duration" if ref.rates_consistent else
+             "but the rates do not agree with distance over duration (its second stage did not hold): the "
+             "durations are the first stage's")
+    return f"optimal{total}; {rates}"
+
+
+def markdown(report: RunReport) -> str:
+    """summary.md: the stages, how the run was made, the parameters, the pictures."""
+    from .units import shown
+
+    s = report.summary()
+    lines = [f"# {report.model}" + (f", scenario {report.problem.scenario}" if report.problem.scenario else ""), "",
+             "| stage | result | time (s) |", "|---|---|---|"]
+    lines += [f"| {stage} | {result} | {seconds} |" for stage, result, seconds in markdown_rows(report)]
     if report.perturbation is not None:
         p = report.perturbation
         if "friction" in p:
@@ -314,6 +344,17 @@ def markdown(report: RunReport) -> str:
         else:
             lines += ["", f"Plant perturbed: masses {p['mass']:+.1%}, damping {p['damping']:+.1%}, "
                           f"force limit {p['force']:+.1%}."]
+    made = s["provenance"]
+    lines += ["", "## How it was made", "", f"`{made.get('command', 'cpqplan.pipeline.run (a library call)')}`", "",
+              f"CP-SAT workers {made.get('workers', '-')}, seed {made.get('seed', '-')}; "
+              + ", ".join(f"{k} {v}" for k, v in made["versions"].items()) + "."]
+    model = report.problem.model
+    lines += ["", "## Parameters", "", "| parameter | value |", "|---|---|"]
+    lines += [f"| {name}{' (set)' if name in model.overrides else ''} | {shown(value)} |"
+              for name, value in model.parameters.items()]
+    pictures = [f for f in ("plan.png", "rollout.png", *(f"video.{k}" for k in VIDEOS)) if f in report.files]
+    if pictures:
+        lines += ["", "## Pictures", ""] + [f"![{f}]({f})" for f in pictures]
     if report.files:
         lines += ["", "Files: " + ", ".join(f"`{f}`" for f in report.files)]
     return "\n".join(lines) + "\n"
@@ -341,12 +382,13 @@ def earlier_report_files(out: Path) -> set[str]:
 def write_report(report: RunReport, out: Path) -> None:
     """The report folder (module docstring). Files are written only for the stages that ran."""
     from .plan_plot import plot_plan
+    from .report_html import page
 
     earlier = earlier_report_files(out)
     out.mkdir(parents=True, exist_ok=True)
     written = [report.video.name] if report.video is not None and report.video.exists() else []
     if report.plan is not None:
-        write_json(out / "plan.json", report.plan.to_dict(report.status))
+        write_json(out / "plan.json", report.plan.to_dict(report.status, report.result.stats))
         plot_plan(report.plan, out / "plan.png")
         written += ["plan.json", "plan.png"]
     if report.refinement is not None:
@@ -363,9 +405,10 @@ def write_report(report: RunReport, out: Path) -> None:
     if report.learning is not None:
         write_json(out / "learning.json", report.learning.sampler.state_dict(), indent=None)
         written.append("learning.json")
-    report.files = [*sorted(written), "summary.md", "summary.json"]
+    report.files = [*sorted(written), "summary.md", "summary.json", "report.html"]
     for stale in sorted(earlier - set(report.files)):
         # an earlier run's report file this run did not make would contradict the new summary
         (out / stale).unlink(missing_ok=True)
     write_json(out / "summary.json", report.summary())
     write_text(out / "summary.md", markdown(report))
+    write_text(out / "report.html", page(report, out))

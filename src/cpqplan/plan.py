@@ -12,6 +12,7 @@ from .errors import PlanFileError
 from .jsonfile import read_json
 from .model.compiled import CompiledModel
 from .model.conditions import DIR_NAMES, DIRECTIONS
+from .provenance import of_result
 from .status import Status
 
 FORMAT = "cpqplan.plan"
@@ -86,6 +87,35 @@ class Plan:
         return (None, None)
 
     # --- JSON -------------------------------------------------------------------------------
+    def changes(self) -> list[str]:
+        """Per state ``name=label`` of its values: state 0 all of them, then those that changed (a plan of many
+        quantities, compactly)."""
+        out = []
+        for i in range(len(self.states)):
+            shown = [q for q in self.model.quantities
+                     if i == 0 or self.states[i][q.index] != self.states[i - 1][q.index]]
+            out.append(", ".join(f"{q.name}={self.label(i, q.index)}" for q in shown))
+        return out
+
+    def control_heading(self, name: str) -> str:
+        """A control quantity's column heading: its name, and its unit where it has one."""
+        unit = self.model.quantity(name).unit
+        return name if unit in ("1", "") else f"{name} ({unit})"
+
+    def action_rows(self) -> list[tuple[int, str, list[str]]]:
+        """Per action: its number, ``start..end`` and per control its label and numeric range (``[lo, hi]`` in
+        the control's unit, ``?`` where unknown)."""
+        rows = []
+        for a in self.actions():
+            cells = []
+            for name in a.controls:
+                lo, hi = a.ranges.get(name, (None, None))
+                shown = "" if (lo, hi) == (None, None) else "  [" + ", ".join(
+                    "?" if v is None else f"{v:g}" for v in (lo, hi)) + "]"
+                cells.append(a.controls[name] + shown)
+            rows.append((a.number, f"{a.start}..{a.end}", cells))
+        return rows
+
     def to_dict(self, status: Status | None = None, stats: dict[str, Any] | None = None) -> dict[str, Any]:
         names = [q.name for q in self.model.quantities]
         out: dict[str, Any] = {
@@ -114,6 +144,7 @@ class Plan:
             out["witnesses"] = [dict(zip(names, w, strict=True)) for w in self.witnesses]
         if stats:
             out["stats"] = stats
+        out["provenance"] = of_result(stats)
         return out
 
 

@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, Literal, get_args
 
 from . import arguments
@@ -42,9 +43,10 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
           gentle: bool = False,
           closest: bool = False, workers: int | None = None, seed: int = 0, timeout: float | None = None,
           max_expansions: int | None = None, max_memory_mb: float | None = None, verbose: bool = False,
-          transitions: cpsat.TransitionEncoding = cpsat.DEFAULT_TRANSITIONS) -> PlanResult:
-    """Plan with the chosen engine. ``horizon`` None means the problem's own, else ``auto``; an argument
-    it cannot take raises ArgumentError (a ValueError)."""
+          transitions: cpsat.TransitionEncoding = cpsat.DEFAULT_TRANSITIONS,
+          progress: Callable[[dict[str, Any]], None] | None = None) -> PlanResult:
+    """Plan with the chosen engine. ``horizon`` None means the problem's own, else ``auto`` (whose solves
+    ``progress`` is told of as they end); an argument it cannot take raises ArgumentError (a ValueError)."""
     check_arguments(problem, horizon, workers, max_horizon, seed, timeout, max_expansions, max_memory_mb,
                     engine=engine, growth=growth, heuristic=heuristic, qmd=qmd, transitions=transitions)
     if closest and engine == "cpsat" and (horizon if horizon is not None else problem.horizon) in (None, "auto"):
@@ -60,5 +62,9 @@ def solve(problem: Problem, *, engine: Engine = "cpsat", horizon: int | Literal[
         options.workers = workers
     objective = cpsat.Objective(qmd=qmd, actions=min_actions, closest=closest, gentle=gentle)
     if horizon == "auto":
-        return cpsat.plan_auto(problem, max_horizon=max_horizon, growth=growth, objective=objective, options=options)
-    return cpsat.plan(problem, int(horizon), objective=objective, options=options)
+        result = cpsat.plan_auto(problem, max_horizon=max_horizon, growth=growth, objective=objective,
+                                 options=options, progress=progress)
+    else:
+        result = cpsat.plan(problem, int(horizon), objective=objective, options=options)
+    result.stats.update(workers=options.workers, seed=options.seed)
+    return result

@@ -6,7 +6,8 @@ from enum import StrEnum
 
 
 class Status(StrEnum):
-    """How a planning run ended; each status has its own command-line exit code (README, "Exit codes")."""
+    """How a planning run ended; its command-line exit code (README, "Exit codes") is 0 for any plan and
+    distinct for each way of having none."""
 
     SOLVED_OPTIMALLY = "SOLVED_OPTIMALLY"
     SOLVED_SATISFICING = "SOLVED_SATISFICING"
@@ -28,7 +29,7 @@ class Status(StrEnum):
 
 STATUS_EXIT_CODES: dict[Status, int] = {
     Status.SOLVED_OPTIMALLY: 0,
-    Status.SOLVED_SATISFICING: 10,
+    Status.SOLVED_SATISFICING: 0,  # a plan, as Fast Downward's 0: the status says it is not proven shortest
     Status.UNSOLVABLE_PROVEN: 11,
     Status.UNSOLVABLE_INCOMPLETELY: 12,
     Status.TIMEOUT: 13,

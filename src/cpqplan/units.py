@@ -72,3 +72,9 @@ def magnitude_in(value: pint.Quantity | float, target: pint.Unit) -> float:
         return finite(value.to(target).magnitude, f"{value:~P} in {target:~P}")
     except pint.DimensionalityError as exc:
         raise ValueError(f"{value:~P} cannot be converted to {target:~P}") from exc
+
+
+def shown(value: pint.Quantity | float) -> str:
+    """A value as a model file writes it: the magnitude to 4 significant digits, then the unit's symbol."""
+    magnitude, units = (value.magnitude, f"{value.units:~P}") if isinstance(value, pint.Quantity) else (value, "")
+    return f"{magnitude:.4g} {units}".strip()

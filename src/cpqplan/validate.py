@@ -390,7 +390,7 @@ def validate_plan(problem: Problem, plan: Plan | dict[str, Any], *, reach_goal: 
 # --- the plan file's own fields ----------------------------------------------------------------
 FIELDS = frozenset({"format", "version", "model", "scenario", "set", "semantics", "quantitative", "status",
                     "length", "time_steps", "quantities", "states", "actions", "bounds", "witnesses", "stats",
-                    "validation", "all_plans"})
+                    "validation", "all_plans", "provenance"})
 PLAN_STATUSES = frozenset({Status.SOLVED_OPTIMALLY.value, Status.SOLVED_SATISFICING.value})
 
 
@@ -430,7 +430,8 @@ def _check_header(problem: Problem, data: dict[str, Any], parameters: dict[str, 
         raise _header("status", f"{status!r} is not a planner status")
     if reach_goal and status is not None and status not in PLAN_STATUSES:
         raise _header("status", f"{status} says the plan does not reach the goal")
-    for field, kind in (("stats", dict), ("validation", dict), ("all_plans", list), ("actions", list)):
+    for field, kind in (("stats", dict), ("validation", dict), ("all_plans", list), ("actions", list),
+                        ("provenance", dict)):
         if field in data and not isinstance(data[field], kind):
             raise _header(field, f"must be a {kind.__name__}")
     _check_parameters(problem, data.get("set", {}), parameters)

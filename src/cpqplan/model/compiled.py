@@ -113,6 +113,10 @@ def evaluate_parameters(spec: ModelSpec, overrides: Mapping[str, Value], problem
             if target is None and name in overrides:  # an override keeps the default's dimension
                 default = evaluate(param.default, values)
                 target = default.units if isinstance(default, pint.Quantity) else None
+                bare = not isinstance(value, pint.Quantity) or value.dimensionless
+                if bare and target is not None and not default.dimensionless:
+                    raise ValueError(f"{raw!r} has no unit, and {name} is in {target:~P}: give one "
+                                     f"(e.g. {name}={raw} {target:~P})")
             if not isinstance(value, pint.Quantity):
                 value = registry().Quantity(value, target if target is not None else registry().dimensionless)
             elif target is not None:

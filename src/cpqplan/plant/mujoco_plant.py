@@ -207,6 +207,8 @@ class MujocoPlant:
     def controls(self) -> tuple[str, ...]:
         return tuple(self.drives)
 
+    frame_period: float = 0.05  # s: 20 frames a second
+
     @property
     def periods(self) -> dict[str, float]:
         return {r.name: r.period * r.factor for r in self.reads if r.period is not None}

@@ -22,6 +22,7 @@ class Plant(Protocol):
     controls: tuple[str, ...]  # the control quantities `command` takes
     episode: int | None  # ticks an episode lasts (a run goes on past the goal until then), or None
     periods: Mapping[str, float]  # quantity -> period (its unit) of the angles `read` wraps; empty if none
+    frame_period: float  # s between the frames of a recording
 
     @property
     def time(self) -> float:
@@ -41,7 +42,9 @@ class Plant(Protocol):
         """The commands a control quantity can take (its unit)."""
 
     def command(self, commands: Mapping[str, float]) -> None:
-        """Set the control quantities' commands, held until the next call (clipped to `command_range`)."""
+        """Set the commands of ``controls``, held until the next call (clipped to `command_range`): a plant a
+        model file declares takes its control quantities; a hand-written one may take its actuators' own
+        channels, for a controller that knows them (the Negotiator's track speeds and flipper target)."""
 
     def step(self) -> None:
         """Advance one ``tick``."""

@@ -32,7 +32,6 @@ and skips the two checks that read the plan's states (``fell``, ``overshot``).
 from __future__ import annotations
 
 import math
-import time
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -45,9 +44,10 @@ import numpy as np
 from ..arguments import positive
 from ..errors import ArgumentError
 from ..execute.abstraction import Abstraction
-from ..execute.matching import goal_holds, unmet
+from ..execute.loop import run
+from ..execute.matching import unmet
 from ..execute.rollout import Impact, Rollout
-from .drive import Drive
+from .drive import Command, Drive
 from .observe import observe
 from .params import GRAVITY, RobotParams, simulated
 from .policy import ActionPolicy, Policy, derive_policy
@@ -183,164 +183,204 @@ def _impact_limit(problem: Any) -> float:
     return math.sqrt(2 * GRAVITY * metres)
 
 
+class NegotiatorPlant:
+    """The simulated Negotiator as a `cpqplan.plant.Plant`: its world stepped ``tick`` at a time, read by
+    `observe` (with P's vertical speed, ``vz_P``, for the landings), commanded on its own channels, the track
+    speeds (cm/s) and the flipper servo's target (deg), which the skills set."""
+
+    controls = ("left", "right", "flipper")
+    episode = None
+    periods: ClassVar[dict[str, float]] = {}
+    frame_period = 0.1  # s: 10 frames a second (a frame costs about 0.1 s)
+
+    def __init__(self, world: Any, params: RobotParams, tick: float, model: Any) -> None:
+        self.world, self.params, self.tick = world, params, tick
+        self.model = world.model
+        self.data = world.data()
+        self.drive = Drive(world)
+        self.units = {q.name: q.unit for q in model.quantities}  # of the qualitative model's quantities
+        self._substeps = max(1, round(tick / self.model.opt.timestep))
+        self._vel = int(self.model.sensor("vel_P").adr[0])
+        self._renderer: Any = None
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def reset(self, seed: int | None = None) -> None:
+        self.data = self.world.data()
+
+    def read(self) -> dict[str, float]:
+        return {**observe(self.model, self.data, self.params), "vz_P": float(self.data.sensordata[self._vel + 2])}
+
+    def rates(self) -> dict[str, float]:
+        return {}
+
+    def command_range(self, control: str) -> tuple[float, float]:
+        top = self.params.max_track_speed * 100
+        return (-top, top) if control in ("left", "right") else (-math.inf, math.inf)
+
+    def command(self, commands: Mapping[str, float]) -> None:
+        self.drive.apply(self.data, Command(commands["left"], commands["right"], commands.get("flipper")))
+
+    def step(self) -> None:
+        for _ in range(self._substeps):
+            mujoco.mj_step(self.model, self.data)
+
+    def failure(self) -> str | None:
+        return None
+
+    def metrics(self) -> dict[str, Any]:
+        return {}
+
+    def frame(self, width: int, height: int) -> np.ndarray:
+        if self._renderer is None:
+            from ..plant.render import FrameRenderer
+
+            self._renderer = FrameRenderer(self.model, CAMERA, width=width, height=height)
+        return self._renderer.render(self.data)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class NegotiatorController:
+    """The Negotiator's skills and checks (module docstring) as a `cpqplan.execute.loop.Controller`."""
+
+    columns = ("roll", "yaw", "com_x", "com_z", "vz_P", "pos_lateral", "flipper_cmd", "flipper_torque", "left",
+               "right")
+
+    def __init__(self, plan: Any, problem: Any, policy: Policy, plant: NegotiatorPlant,
+                 abstraction: Abstraction) -> None:
+        params = plant.params
+        self.policy, self.plant, self.abstraction = policy, plant, abstraction
+        self.actions = policy.actions
+        self.servo = FlipperServo(kp=params.flipper_kp, torque_cap=params.flipper_torque * SERVO_SHARE,
+                                  hold_cap=params.flipper_torque * HOLD_SHARE)
+        self.chooser = SkillChooser(self.servo, heading_band=abstraction.bands.get("hd", 2.0))
+        self.qidx = {n: i for i, n in enumerate(abstraction.names)}
+        self.impact_limit = _impact_limit(problem)
+        self.pos_lms = abstraction.landmarks[policy.position]
+        self.timed = policy.timed  # no plan behind the policy: no plan-derived failure checks either
+        self.fall_floor = [] if self.timed else _fall_floors(plan, policy, self.qidx)
+        self.pos_limit = math.inf if self.timed else _position_limit(plan, policy.position, self.pos_lms) + OVERSHOOT
+        self.impacts: list[Impact] = []
+        self.recent: deque[tuple[float, float, float]] = deque()  # (t, P's downward speed m/s, |pitch rate| deg/s)
+        self.contact_last = {k: -1e9 for k in LANDING_CONTACTS}
+        self.progress, self.watch = _Progress(), _TargetWatch()
+        self.anticipated: tuple[int, float] | None = None
+        self.entry: tuple[int, float] | None = None
+        self.peak_pitch = self.peak_roll = self.peak_drop = 0.0
+        self.lateral0: float | None = None
+
+    def known(self) -> dict[str, float]:
+        return {}
+
+    def row(self, obs: Mapping[str, float]) -> dict[str, float]:
+        cmd = self.servo.command
+        return {**{k: obs[k] for k in ("roll", "yaw", "com_x", "com_z", "vz_P", "pos_lateral", "flipper_torque")},
+                "flipper_cmd": obs["theta_f"] if cmd is None else cmd, "left": self.plant.drive.left,
+                "right": self.plant.drive.right}
+
+    def _landings(self, t: float, obs: Mapping[str, float]) -> list[Impact]:
+        """The impacts that begin now (a base contact after ``CONTACT_CLEAR`` without it)."""
+        vz = obs["vz_P"]
+        self.recent.append((t, max(0.0, -vz), abs(self.abstraction.rates.get("theta_b", 0.0))))
+        while self.recent and t - self.recent[0][0] > LANDING_WINDOW:
+            self.recent.popleft()
+        new = []
+        for key in LANDING_CONTACTS:
+            if obs[key] > 0:
+                if t - self.contact_last[key] > CONTACT_CLEAR and t > 0.05:
+                    new.append(Impact(t, key.removeprefix("touch_"), max(s for _, s, _ in self.recent),
+                                      max(r for _, _, r in self.recent)))
+                self.contact_last[key] = t
+        self.impacts += new
+        return new
+
+    def failure(self, t: float, obs: Mapping[str, float], state: tuple, current: int, started: float) -> str | None:
+        if self.lateral0 is None:
+            self.lateral0 = obs["pos_lateral"]
+        self.peak_pitch = max(self.peak_pitch, abs(obs["theta_b"]))
+        self.peak_roll = max(self.peak_roll, abs(obs["roll"]))
+        self.peak_drop = max(self.peak_drop, -obs["vz_P"])
+        new = self._landings(t, obs)
+        failure = _failure(obs, state, new, self.impact_limit, self.qidx, self.pos_lms, self.lateral0,
+                           self.fall_floor, current, self.abstraction)
+        position = self.policy.position
+        if failure is None and obs[position] > self.pos_limit:
+            failure = f"overshot ({position} {obs[position]:.2f} > {self.pos_limit:.2f})"
+        if failure is None and self.progress.update(t, obs, tuple(m for m, _ in state)) > STUCK_TIME:
+            failure = "stuck"
+        if failure is None and current < len(self.actions) and \
+                t - self.watch.last_progress(current, started) > self.actions[current].timeout:
+            failure = f"action time-out (action {self.actions[current].number})"
+        return failure
+
+    def may_finish(self, current: int) -> bool:
+        return self.timed or current >= len(self.actions) - 1
+
+    def exhausted(self, t: float, current: int, started: float) -> str | None:
+        last = current == len(self.actions) - 1
+        return "segments over" if self.timed and last and t - started >= self.actions[current].hold else None
+
+    def over(self, t: float, state: tuple, obs: Mapping[str, float], current: int, started: float) -> bool:
+        # a refined position (Target.reach) is asked for while the action makes progress; stalled, magnitudes do
+        return _over(self.actions[current], state, self.watch.numbers(t, current, obs), self.abstraction.stale,
+                     t - started)
+
+    def begin(self, current: int, t: float) -> None:
+        pass
+
+    def command(self, t: float, state: tuple, obs: Mapping[str, float], rates: Mapping[str, float],
+                current: int) -> tuple[str, dict[str, float]]:
+        act = self.actions[current]
+        if self.entry is None or self.entry[0] != current:  # the set-point, with the sums it enters in the plan
+            self.entry = (current, act.flipper_target(act.flipper, obs))
+        act = replace(act, flipper=self.entry[1])
+        pending = unmet(act.targets, state, self.watch.numbers(t, current, obs), self.abstraction.stale)
+        stalled = self.watch.update(t, current, pending, obs, self.abstraction) if pending else 0.0
+        if self.anticipated is not None and self.anticipated[0] != current:
+            self.anticipated = None
+        if self.anticipated is not None or stalled > STALL_TIME:
+            goal_f = _anticipated_flipper(self.policy, current)
+            now = act.flipper if self.anticipated is None else self.anticipated[1]
+            step_f = ANTICIPATE_RATE * self.plant.tick
+            self.anticipated = (current, now + max(-step_f, min(step_f, goal_f - now)))
+        if self.anticipated is not None:
+            act = replace(act, flipper=self.anticipated[1])
+        name, command = self.chooser(t, self.plant.tick, act, obs, rates)
+        out = {"left": command.left, "right": command.right}
+        if command.flipper is not None:
+            out["flipper"] = command.flipper
+        return name, out
+
+    def outcome(self) -> dict[str, Any]:
+        params = self.plant.params
+        return {"impacts": self.impacts, "peak_pitch": self.peak_pitch, "peak_roll": self.peak_roll,
+                "peak_drop_speed": self.peak_drop, "policy": self.policy, "panels": PANELS,
+                "references": {k: getattr(params, k) * 100 for k in ("x_step", "h_step", "x_goal")},
+                "metrics": {"peak_pitch_deg": round(self.peak_pitch, 2), "peak_roll_deg": round(self.peak_roll, 2),
+                            "peak_impact_m_s": round(max((i.speed for i in self.impacts), default=0.0), 4),
+                            "peak_drop_speed_m_s": round(self.peak_drop, 4)}}
+
+
 def execute(plan: Any, problem: Any, *, params: RobotParams | None = None, max_time: float = 120.0,
             record: str | Path | None = None, policy: Policy | None = None, tick: float = TICK,
             abstraction: Abstraction | None = None, values: Sequence[Mapping[str, float]] | None = None) -> Rollout:
-    """Run ``plan`` closed-loop from ``problem``'s initial state and return the `Rollout`. ``record`` writes a
-    GIF of it (``.mp4``: an MP4, with ffmpeg; ``.png``: a still of six frames; slow: ~0.1 s per frame at
-    10 fps); ``values`` (a refinement's per-state numbers) set the policy's set-points."""
+    """Run ``plan`` closed-loop from ``problem``'s initial state through the generic loop
+    (`cpqplan.execute.loop.run`) and return the `Rollout`. ``record`` writes a GIF of it (``.mp4``: an MP4,
+    with ffmpeg; ``.png``: a still of six frames; slow: ~0.1 s per frame at 10 fps); ``values`` (a
+    refinement's per-state numbers) set the policy's set-points."""
     _check_arguments(plan, problem, values=values, tick=tick, max_time=max_time)
     params = params or RobotParams.from_model(problem.model)
-    world = build_world(params, initial_pose(problem, params))
-    model, data = world.model, world.data()
-    drive = Drive(world)
-    r_cm = params.track_radius * 100
-    abstraction = abstraction or negotiator_abstraction(plan.model, r_cm)
+    plant = NegotiatorPlant(build_world(params, initial_pose(problem, params)), params, tick, problem.model)
+    abstraction = abstraction or negotiator_abstraction(plan.model, params.track_radius * 100)
     policy = policy or derive_policy(plan, abstraction, values=values)
-    servo = FlipperServo(kp=params.flipper_kp, torque_cap=params.flipper_torque * SERVO_SHARE,
-                         hold_cap=params.flipper_torque * HOLD_SHARE)
-    chooser = SkillChooser(servo, heading_band=abstraction.bands.get("hd", 2.0))
-    names = abstraction.names
-    qidx = {n: i for i, n in enumerate(names)}
-    n_sub = max(1, round(tick / model.opt.timestep))
-    vel_adr = int(model.sensor("vel_P").adr[0])
-    impact_limit = _impact_limit(problem)
-    landmarks = abstraction.landmarks
-    pos_lms = landmarks[policy.position]
-    timed = policy.timed  # no plan behind the policy: no plan-derived failure checks either
-    fall_floor = [] if timed else _fall_floors(plan, policy, qidx)
-    pos_limit = math.inf if timed else _position_limit(plan, policy.position, pos_lms) + OVERSHOOT
-
-    frames: list[np.ndarray] = []
-    renderer = None
-    if record is not None:
-        from ..plant.render import FrameRenderer
-
-        renderer = FrameRenderer(model, CAMERA, width=480, height=320)
-    frame_every = max(1, round(0.1 / tick))
-
-    skills: list[str] = []
-    cols: dict[str, list[float]] = {k: [] for k in ["t", *names, "roll", "yaw", "com_x", "com_z", "vz_P",
-                                                   "pos_lateral", "flipper_cmd", "flipper_torque", "left",
-                                                   "right", "action", "skill"]}
-    observed: list[tuple[float, dict[str, str]]] = []
-    last_mags: tuple[int, ...] | None = None
-    switches: list[tuple[int, float]] = [(policy.actions[0].number, 0.0)] if policy.actions else []
-    current, action_started = 0, 0.0
-    impacts: list[Impact] = []
-    recent: deque[tuple[float, float, float]] = deque()  # (t, downward speed of P m/s, |pitch rate| deg/s)
-    contact_last: dict[str, float] = {k: -1e9 for k in LANDING_CONTACTS}
-    progress = _Progress()
-    watch = _TargetWatch()
-    anticipated: tuple[int, float] | None = None
-    entry: tuple[int, float] | None = None
-    success, reason, t_goal = False, "time-out", None
-    peak_pitch = peak_roll = peak_drop = 0.0
-    lateral0: float | None = None
-    wall0 = time.perf_counter()
-    t = 0.0
-    step = 0
-    while True:
-        obs = abstraction.complete(observe(model, data, params))
-        vz = float(data.sensordata[vel_adr + 2])
-        state = abstraction(t, obs)
-        mags = tuple(m for m, _ in state)
-        pitch_rate = abstraction.rates.get("theta_b", 0.0)
-        if mags != last_mags:
-            observed.append((t, abstraction.label(state)))
-            last_mags = mags
-        if lateral0 is None:
-            lateral0 = obs["pos_lateral"]
-        peak_pitch = max(peak_pitch, abs(obs["theta_b"]))
-        peak_roll = max(peak_roll, abs(obs["roll"]))
-        peak_drop = max(peak_drop, -vz)
-        # --- landings
-        recent.append((t, max(0.0, -vz), abs(pitch_rate)))
-        while recent and t - recent[0][0] > LANDING_WINDOW:
-            recent.popleft()
-        n_impacts = len(impacts)
-        for key in LANDING_CONTACTS:
-            if obs[key] > 0:
-                if t - contact_last[key] > CONTACT_CLEAR and t > 0.05:
-                    impacts.append(Impact(t, key.removeprefix("touch_"), max(s for _, s, _ in recent),
-                                          max(r for _, _, r in recent)))
-                contact_last[key] = t
-        # --- record
-        _row(cols, t, obs, names, vz, servo.command, drive, current, policy, len(skills) - 1 if skills else -1)
-        if renderer is not None and step % frame_every == 0:
-            frames.append(renderer.render(data))
-        # --- failures, goal
-        failure = _failure(obs, state, impacts[n_impacts:], impact_limit, qidx, pos_lms, lateral0, fall_floor, current,
-                           abstraction)
-        if failure is None and obs[policy.position] > pos_limit:
-            failure = f"overshot ({policy.position} {obs[policy.position]:.2f} > {pos_limit:.2f})"
-        if failure is None and progress.update(t, obs, mags) > STUCK_TIME:
-            failure = "stuck"
-        if failure is None and current < len(policy.actions) and \
-                t - watch.last_progress(current, action_started) > policy.actions[current].timeout:
-            failure = f"action time-out (action {policy.actions[current].number})"
-        if failure is not None:
-            reason = failure
-            break
-        if goal_holds(problem.goal, state) and (timed or current >= len(policy.actions) - 1):
-            success, reason, t_goal = True, "goal", t
-            break
-        if t >= max_time:
-            break
-        if timed and current == len(policy.actions) - 1 and t - action_started >= policy.actions[current].hold:
-            reason = "segments over"
-            break
-        # --- advance through the plan
-        # a refined position (Target.reach) is asked for while the action makes progress; stalled, magnitudes do
-        while current < len(policy.actions) - 1 and _over(policy.actions[current], state,
-                                                          watch.numbers(t, current, obs), abstraction.stale,
-                                                          t - action_started):
-            current += 1
-            action_started = t
-            switches.append((policy.actions[current].number, t))
-        act = policy.actions[current]
-        if entry is None or entry[0] != current:  # the set-point, with the sums it enters where the plan has them
-            entry = (current, act.flipper_target(act.flipper, obs))
-        act = replace(act, flipper=entry[1])
-        pending = unmet(act.targets, state, watch.numbers(t, current, obs), abstraction.stale)
-        stalled = watch.update(t, current, pending, obs, abstraction) if pending else 0.0
-        if anticipated is not None and anticipated[0] != current:
-            anticipated = None
-        if anticipated is not None or stalled > STALL_TIME:
-            goal_f = _anticipated_flipper(policy, current)
-            now = act.flipper if anticipated is None else anticipated[1]
-            step_f = ANTICIPATE_RATE * tick
-            anticipated = (current, now + max(-step_f, min(step_f, goal_f - now)))
-        if anticipated is not None:
-            act = replace(act, flipper=anticipated[1])
-        name, command = chooser(t, tick, act, obs, abstraction.rates)
-        if name not in skills:
-            skills.append(name)
-        cols["skill"][-1] = float(skills.index(name))
-        drive.apply(data, command)
-        for _ in range(n_sub):
-            mujoco.mj_step(model, data)
-        t = data.time
-        step += 1
-    wall = time.perf_counter() - wall0
-    if renderer is not None:
-        from ..plant.render import write_gif, write_mp4, write_sheet
-
-        renderer.close()
-        if frames:
-            write = {".mp4": write_mp4, ".png": write_sheet}.get(Path(record).suffix.lower(), write_gif)
-            write(record, frames, fps=1 / (tick * frame_every))
-    ref = {k: getattr(params, k) * 100 for k in ("x_step", "h_step", "x_goal")}
-    return Rollout(
-        success=success, reason=reason, duration=t, time_to_goal=t_goal, switches=switches,
-        plan_states=[{n: plan.label(i, k) for k, n in enumerate(names)} for i in range(len(plan.states))],
-        observed_states=observed, series={k: np.asarray(v, dtype=float) for k, v in cols.items()},
-        impacts=impacts, peak_pitch=peak_pitch, peak_roll=peak_roll, peak_drop_speed=peak_drop, wall_time=wall,
-        references=ref, last_action=policy.actions[current].number if policy.actions else 0, skills=skills,
-        policy=policy, panels=PANELS, metrics={
-            "peak_pitch_deg": round(peak_pitch, 2), "peak_roll_deg": round(peak_roll, 2),
-            "peak_impact_m_s": round(max((i.speed for i in impacts), default=0.0), 4),
-            "peak_drop_speed_m_s": round(peak_drop, 4)})
+    controller = NegotiatorController(plan, problem, policy, plant, abstraction)
+    return run(plan, problem, plant, controller, abstraction, max_time=max_time, record=record)
 
 
 def _anticipated_flipper(policy: Policy, current: int) -> float:
@@ -357,21 +397,6 @@ def _anticipated_flipper(policy: Policy, current: int) -> float:
 def _over(act: ActionPolicy, state: tuple, obs: Mapping[str, float] | None, stale: set[str], elapsed: float) -> bool:
     """Is the action done: a timed segment's hold has run out, or a plan action's end condition holds?"""
     return elapsed >= act.hold if act.hold is not None else not unmet(act.targets, state, obs, stale)
-
-
-def _row(cols: dict[str, list[float]], t: float, obs: dict[str, float], names: list[str], vz: float,
-         cmd: float | None, drive: Drive, current: int, policy: Policy, skill: int) -> None:
-    cols["t"].append(t)
-    for n in names:
-        cols[n].append(obs[n])
-    for k in ("roll", "yaw", "com_x", "com_z", "pos_lateral", "flipper_torque"):
-        cols[k].append(obs[k])
-    cols["vz_P"].append(vz)
-    cols["flipper_cmd"].append(obs["theta_f"] if cmd is None else cmd)
-    cols["left"].append(drive.left)
-    cols["right"].append(drive.right)
-    cols["action"].append(float(policy.actions[current].number) if policy.actions else 0.0)
-    cols["skill"].append(float(skill))
 
 
 def _position_limit(plan: Any, position: str, lms: tuple[float, ...]) -> float:

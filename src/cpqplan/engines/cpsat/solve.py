@@ -11,10 +11,10 @@ building the models as well as solving them (``deadline``).
 
 from __future__ import annotations
 
-import os
 import sys
 import time
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import Any, Literal, NamedTuple
 
 from ortools.sat.python import cp_model
@@ -34,7 +34,7 @@ DEFAULT_OBJECTIVE = Objective()
 
 @dataclass
 class SolverOptions:
-    workers: int = field(default_factory=lambda: os.cpu_count() or 1)
+    workers: int = 1  # one worker: the same plan on any machine (more search in parallel, in any order)
     timeout: float | None = None
     seed: int = 0
     verbose: bool = False
@@ -206,9 +206,10 @@ def check_initial(problem: Problem, *, encoding: Encoding | None = None, deadlin
 
 
 def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["linear", "geometric"] = "geometric",
-              start: int | None = None, objective: Objective = DEFAULT_OBJECTIVE, options: SolverOptions | None = None
-              ) -> PlanResult:
-    """Grow the horizon until a plan is found or ``max_horizon`` is passed.
+              start: int | None = None, objective: Objective = DEFAULT_OBJECTIVE, options: SolverOptions | None = None,
+              progress: Callable[[dict[str, Any]], None] | None = None) -> PlanResult:
+    """Grow the horizon until a plan is found or ``max_horizon`` is passed; ``progress`` is told each solve
+    of the schedule as it ends (its ``horizons`` entry).
 
     The first horizon is ``start``, by default the reachability bound (no plan can be shorter; it is
     never below the initial state's MaxQMD, since a layer grows by one table step), so no solve is
@@ -244,6 +245,8 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
         step_opts = replace(opts, timeout=left)
         result = plan(problem, horizon, objective=objective, options=step_opts, encoding=encoding, reach=reach)
         tried.append({"horizon": horizon, "status": result.status.value, "seconds": result.stats.get("seconds")})
+        if progress is not None:
+            progress(tried[-1])
         cost = result.stats.get("objective", {}).get("cost")
         if result.plan is not None and cost is not None and cost - 1 > horizon:
             # A plan as cheap has at most `cost - 1` transitions (each costs at least 1) and, the plans
@@ -254,6 +257,8 @@ def plan_auto(problem: Problem, *, max_horizon: int = 256, growth: Literal["line
                          min_length=horizon + 1, max_cost=cost)
             tried.append({"horizon": cost - 1, "status": wider.status.value, "seconds": wider.stats.get("seconds"),
                           "min_length": horizon + 1, "max_cost": cost})
+            if progress is not None:
+                progress(tried[-1])
             if wider.plan is not None and wider.status == Status.SOLVED_OPTIMALLY:
                 if _rank(wider) < _rank(result):
                     result = wider
