@@ -329,3 +329,20 @@ def test_gentle_breaks_ties_towards_the_controls_initial_values(write_model):
     zero = next(iter(problem.initial[v].mags))
     assert gentle.stats["objective"]["effort"] == sum(abs(s[v][0] - zero) for s in gentle.plan.states[1:])
     assert cpqplan.validate_plan(problem, gentle.plan).valid
+
+
+@pytest.mark.parametrize(("model", "scenario", "horizon"), [("bathtub", "fill", 1), ("two_tanks", None, 2)])
+def test_a_closest_approach_ends_no_farther_from_the_goal_than_any_reachable_state(model, scenario, horizon):
+    """--closest without --qmd minimises TotalQMD at the horizon: against every state the explicit
+    simulator reaches in exactly that many transitions (the controls free), none is closer."""
+    from cpqplan.engines.explicit import simulate
+    from cpqplan.engines.explicit.heuristics import make_heuristic
+
+    problem = cpqplan.load_problem(cpqplan.shipped_model(model), scenario, quantitative=False)
+    result = cpqplan.solve(problem, horizon=horizon, closest=True)
+    total = make_heuristic("total", problem.goal, problem.model.quantities)
+    reached = [b.plan.states[horizon] for b in simulate(problem, horizon, hold_controls=False).behaviours
+               if b.plan.length >= horizon]
+    assert reached and result.plan is not None and result.plan.length == horizon
+    assert total(result.plan.states[-1]) == min(total(s) for s in reached)
+    assert result.stats["objective"]["qmd_total"] == total(result.plan.states[-1])

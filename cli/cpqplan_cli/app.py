@@ -297,7 +297,8 @@ def plan_cmd(
         help="cpsat, last tie-break: controls as close to their initial values as possible.")] = False,
     closest: Annotated[bool, typer.Option(
         "--closest", metavar="", rich_help_panel="Objective",
-        help="cpsat, fixed horizon: if the goal is out of reach, return the closest approach.")] = False,
+        help="cpsat, fixed horizon: if the goal is out of reach, return the trajectory that ends closest to it "
+             "(least TotalQMD at the horizon; --qmd max for MaxQMD).")] = False,
     enumerate_all: Annotated[bool, typer.Option(
         "--all", metavar="", rich_help_panel="Objective",
         help="cpsat: list every plan of the minimal length.")] = False,
@@ -595,11 +596,13 @@ def _register_subcommands() -> None:
     from . import robot_experiments  # noqa: F401  (registers `experiment learning` and `envelope`)
     from .climb import climb_cmd
     from .experiment import experiment_app
+    from .explain import explain_cmd
     from .run import run_cmd
 
     app.add_typer(experiment_app, name="experiment")
     app.command("climb")(climb_cmd)
     app.command("run")(run_cmd)
+    app.command("explain")(explain_cmd)
 
 
 _register_subcommands()

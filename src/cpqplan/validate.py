@@ -22,7 +22,7 @@ from .model.problem import Problem
 from .model.quantity import Quantity
 from .plan import FORMAT, VERSION, Plan, parse_label
 from .status import Status
-from .witness_search import REACH, find_witnesses, search_bounds
+from .witness_search import REACH, Undecided, find_witnesses, search_bounds
 
 V = tuple[int, int]
 
@@ -332,7 +332,11 @@ def _check(problem: Problem, states: list[tuple[V, ...]], witnesses: list[tuple[
         raise _Broken("goal", last, "under kuipers a plan ends on a time-point (an even state index)")
     res = _resolutions(model)
     if witnesses is None and problem.quantitative:
-        witnesses = find_witnesses(model, states, active_all, res)
+        try:
+            witnesses = find_witnesses(model, states, active_all, res)
+        except Undecided as exc:  # not shown valid, so not VALID; but not shown to have none either
+            raise _Broken("witness", None, f"undecided: {exc}, so the states' witnesses are neither found nor "
+                                           "ruled out") from exc
         if witnesses is None:
             low = {q.name: search_bounds(q) for q in model.quantities}
             raise _Broken("witness", None, "the problem is quantitative and no witness values fit these states "

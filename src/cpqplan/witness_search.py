@@ -25,6 +25,10 @@ LIMIT = 2**31  # ... and no witness is searched beyond +-LIMIT units, so product
 SECONDS = 10.0  # the search's time limit; a fixed sequence's model is small
 
 
+class Undecided(Exception):
+    """The search ran out of time: neither witnesses nor their absence is shown."""
+
+
 def search_bounds(q: Quantity) -> tuple[int, int]:
     """The range the validator searches a witness of ``q`` in, in grid units."""
     known = [g for g in (q.grid(k) for k in range(q.n_landmarks)) if g is not None]
@@ -58,9 +62,10 @@ def find_witnesses(model: CompiledModel, states: list[tuple[V, ...]], active: li
                 return None
             row.append(m.new_int_var(lo, hi, f"w{i}_{q.name}"))
         w.append(row)
+    magnitudes: list[cp_model.IntVar] = []  # |w| of the mult operands
     for i, state in enumerate(states):
         for con in active[i]:
-            _add_state_form(m, con, w[i], state, resolutions)
+            _add_state_form(m, con, w[i], state, resolutions, magnitudes)
         if i == 0:
             continue
         for q in model.quantities:
@@ -79,10 +84,19 @@ def find_witnesses(model: CompiledModel, states: list[tuple[V, ...]], active: li
                 m.add(dy >= 0).only_enforce_if(up)
                 m.add(dx <= 0).only_enforce_if(~up)
                 m.add(dy <= 0).only_enforce_if(~up)
+    # the search halves domains, the mult operands' magnitudes first, as the engine's does (docs/cpsat.md,
+    # "Fixing the witnesses"): CP-SAT's own search tries each open integer at its lower bound and crept
+    # through 10^6-unit domains here, past the time limit (tests/corpus/validator_witness_stall*.yaml)
+    m.add_decision_strategy(magnitudes, cp_model.CHOOSE_FIRST, cp_model.SELECT_LOWER_HALF)
+    m.add_decision_strategy([v for row in w for v in row], cp_model.CHOOSE_FIRST, cp_model.SELECT_LOWER_HALF)
     solver = cp_model.CpSolver()
     solver.parameters.num_workers = 1
+    solver.parameters.search_branching = cp_model.FIXED_SEARCH  # the strategy above, not CP-SAT's own
     solver.parameters.max_time_in_seconds = SECONDS
-    if solver.solve(m) not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+    status = solver.solve(m)
+    if status == cp_model.UNKNOWN:
+        raise Undecided(f"the witness search did not finish within {SECONDS:g} s")
+    if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         return None
     return [tuple(solver.value(v) for v in row) for row in w]
 
@@ -100,7 +114,7 @@ def add_direction_order(m: cp_model.CpModel, a: cp_model.IntVar, b: cp_model.Int
 
 
 def _add_state_form(m: cp_model.CpModel, con: C.Constraint, w: list[cp_model.IntVar], state: tuple[V, ...],
-                    res: list[Fraction]) -> None:
+                    res: list[Fraction], magnitudes: list[cp_model.IntVar]) -> None:
     """The integer form of one enforced constraint in one state (section 9.2, 9.4)."""
     if isinstance(con, C.Sum):
         cx, cy, cz = _integers(*(res[r[1]] for r in (con.x, con.y, con.z)))
@@ -118,12 +132,15 @@ def _add_state_form(m: cp_model.CpModel, con: C.Constraint, w: list[cp_model.Int
     elif isinstance(con, C.Mult):
         wx, wy, wz = (w[r[1]] for r in (con.x, con.y, con.z))
         a, b = _integers(res[con.z[1]], res[con.x[1]] * res[con.y[1]])
-        ends = [p * q for p in (wx.proto.domain[0], wx.proto.domain[-1])
-                for q in (wy.proto.domain[0], wy.proto.domain[-1])]
+        # the domains' ends, from a list: the ortools 9.15 proto wrapper answers domain[-1] with 0
+        # (tests/corpus/mult_caps_witnesses.yaml), which capped the product at 0
+        dx, dy = list(wx.proto.domain), list(wy.proto.domain)
+        ends = [p * q for p in (dx[0], dx[-1]) for q in (dy[0], dy[-1])]
         prod = m.new_int_var(min(ends), max(ends), "")
         ax, ay = m.new_int_var(0, LIMIT, ""), m.new_int_var(0, LIMIT, "")
         m.add_multiplication_equality(prod, [wx, wy])
         m.add_abs_equality(ax, wx)
         m.add_abs_equality(ay, wy)
+        magnitudes += [ax, ay]
         m.add(a * wz - b * prod <= b * (ax + ay) + a)
         m.add(b * prod - a * wz <= b * (ax + ay) + a)

@@ -45,13 +45,26 @@ class Objective:
     gentle: bool = False  # last: the controls' total distance from their initial values, step by step
 
 
+Element = tuple[str, str | int]  # ("rule", name), ("forbidden", name), ("initial", x), ("goal", x), ...
+
+
 class Compilation:
-    """The CP-SAT model for one problem and horizon, with handles to read a plan back."""
+    """The CP-SAT model for one problem and horizon, with handles to read a plan back.
+
+    ``with_elements`` gives each element of the problem (a rule, a forbidden region, a path condition, an
+    initial or a goal term) an assumption literal (``elements``) that its constraints hold under, for an
+    explanation of infeasibility (`explain`); it is built without the reachability layers, which assume
+    every rule."""
 
     def __init__(self, problem: Problem, horizon: int, *, encoding: Encoding | None = None,
                  transitions: TransitionEncoding = DEFAULT_TRANSITIONS, closest: bool = False,
-                 reach: Reachability | None = None, deadline: Deadline = NO_DEADLINE) -> None:
+                 reach: Reachability | None = None, deadline: Deadline = NO_DEADLINE,
+                 with_elements: bool = False) -> None:
+        if with_elements and reach is not None:
+            raise ValueError("an explanation's model takes no reachability layers: they assume every rule")
         self.problem = problem
+        self.with_elements = with_elements
+        self.elements: dict[Element, cp_model.IntVar] = {}
         self.deadline = deadline
         self.compiled = problem.model
         self.H = horizon
@@ -174,13 +187,32 @@ class Compilation:
         return lit
 
     # --- structure --------------------------------------------------------------------------
+    def _element(self, key: Element) -> list[cp_model.IntVar]:
+        """The enforcement literals of an element: its assumption literal with ``with_elements``, else none."""
+        if not self.with_elements:
+            return []
+        if key not in self.elements:
+            self.elements[key] = self.m.new_bool_var(f"element_{key[0]}_{key[1]}")
+        return [self.elements[key]]
+
+    def _relaxed(self, lit: cp_model.IntVar, key: Element) -> cp_model.IntVar:
+        """``lit``, or true where the element ``key`` is assumed away (a goal term an explanation drops)."""
+        element = self._element(key)
+        if not element:
+            return lit
+        either = self.m.new_bool_var(f"relaxed_{key[0]}_{key[1]}")
+        self.m.add_bool_or([lit, element[0].Not()]).only_enforce_if(either)
+        self.m.add_bool_and([lit.Not(), element[0]]).only_enforce_if(either.Not())
+        return either
+
     def _add_initial(self) -> None:
         for x, allowed in self.problem.initial.items():
-            self.m.add_bool_or([self.value_lit(0, x, ("in", allowed))])
+            self.m.add_bool_or([self.value_lit(0, x, ("in", allowed))]).only_enforce_if(
+                self._element(("initial", x)))
 
     def _add_goal_latch(self) -> None:
         p = self.problem
-        goal_parts = lambda t: [self.value_lit(t, x, ("in", vs))  # noqa: E731
+        goal_parts = lambda t: [self._relaxed(self.value_lit(t, x, ("in", vs)), ("goal", x))  # noqa: E731
                                 for x, vs in p.goal.items()]
         seen = [None] * len(p.sometime)
         for t in self._ticking(range(self.H + 1)):
@@ -196,7 +228,8 @@ class Compilation:
             if p.semantics == "kuipers" and t % 2 == 1:
                 reached = self._true.Not()
             else:
-                reached = self.and_lit(goal_parts(t) + [s for s in seen if s is not None])
+                reached = self.and_lit(goal_parts(t) + [self._relaxed(s, ("sometime", i))
+                                                        for i, s in enumerate(seen) if s is not None])
             self.reached.append(reached)
             if t == 0:
                 self.done.append(reached)
@@ -264,19 +297,20 @@ class Compilation:
         for rule in self._ticking(self.compiled.rules):
             active = self.cond_lit(rule.when, t)
             for con in rule.constraints:
-                self._enforce(con, t, [active])
+                self._enforce(con, t, [active, *self._element(("rule", rule.name))])
         for region in self.compiled.forbidden:
-            self.m.add_bool_or([self.cond_lit(region.when, t).Not()])
-        for cond in p.never:
-            self.m.add_bool_or([self.cond_lit(cond, t).Not()])
-        for cond in p.always:
-            self.m.add_bool_or([self.cond_lit(cond, t)])
+            self.m.add_bool_or([self.cond_lit(region.when, t).Not()]).only_enforce_if(
+                self._element(("forbidden", region.name)))
+        for i, cond in enumerate(p.never):
+            self.m.add_bool_or([self.cond_lit(cond, t).Not()]).only_enforce_if(self._element(("never", i)))
+        for i, cond in enumerate(p.always):
+            self.m.add_bool_or([self.cond_lit(cond, t)]).only_enforce_if(self._element(("always", i)))
 
     def _add_transition_rules(self, t: int) -> None:
         for rule in self._ticking(self.compiled.transition_rules):
             active = self.cond_lit(rule.when, t)
             for con in rule.constraints:
-                self._enforce(con, t, [active, self.done[t - 1].Not()])
+                self._enforce(con, t, [active, self.done[t - 1].Not(), *self._element(("rule", rule.name))])
 
     # --- the quantitative layer -------------------------------------------------------------
     def _add_witnesses(self) -> None:

@@ -141,7 +141,9 @@ def _plan(problem: Problem, horizon: int, objective: Objective, opts: SolverOpti
     comp = Compilation(problem, horizon, encoding=encoding, transitions=opts.transitions, closest=objective.closest,
                        reach=reach, deadline=deadline)
     build = time.perf_counter() - start
-    secondary = comp.qmd_terms(objective.qmd) if objective.qmd != "none" else []
+    # a closest approach minimises the distance to the goal: TotalQMD unless the objective names MaxQMD
+    distance = objective.qmd if objective.qmd != "none" else "total" if objective.closest else "none"
+    secondary = comp.qmd_terms(distance) if distance != "none" else []
     changes = comp.action_changes() if objective.actions else []
     effort = comp.effort_terms() if objective.gentle else []
     cost = None if objective.closest else comp.plan_cost_expr()
@@ -174,7 +176,7 @@ def _plan(problem: Problem, horizon: int, objective: Objective, opts: SolverOpti
     if problem.model.costs and not objective.closest:
         parts["cost"] = int(solver.Value(cost))
     if secondary:
-        parts["qmd_" + objective.qmd] = int(sum(solver.Value(s) for s in secondary))
+        parts["qmd_" + distance] = int(sum(solver.Value(s) for s in secondary))
     if changes:
         parts["control_changes"] = int(sum(solver.Value(c) for c in changes))
     if effort:
