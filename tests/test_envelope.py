@@ -8,9 +8,9 @@ import re
 import numpy as np
 import pytest
 
-from cpqplan.domains.statics import TIP_PITCH, StaticsThresholds, _best, com_shifted
+from cpqplan.domains.statics import StaticsThresholds, _best, com_shifted
 from cpqplan.experiments import envelope as E
-from cpqplan.robot import RobotParams, executor
+from cpqplan.robot import RobotParams
 
 
 def test_statics_tighten_the_kinematic_thresholds_and_move_with_the_com():
@@ -27,7 +27,6 @@ def test_statics_tighten_the_kinematic_thresholds_and_move_with_the_com():
     longer = StaticsThresholds.of(base.with_(f_length=0.45))
     assert longer.approach2_com - t.approach2_com > 10  # each cm of flipper lifts the axle a cm
     assert t.expected(10) == 1 and t.expected(40) == 2 and t.expected(58) is None
-    assert TIP_PITCH == executor.TIP_PITCH
 
 
 def test_without_an_offset_the_com_passes_a_corner_as_high_as_its_lever():

@@ -39,7 +39,8 @@ def run_cmd(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
-    from cpqplan.pipeline import markdown_rows, run
+    from cpqplan.pipeline import run
+    from cpqplan.report_text import stage_rows
 
     if video is not None:
         from cpqplan.plant.render import video_problem
@@ -70,7 +71,7 @@ def run_cmd(
         table = Table(title=title, header_style="bold")
         for col, justify in (("stage", "left"), ("result", "left"), ("time (s)", "right")):
             table.add_column(col, justify=justify, overflow="fold")
-        for row in markdown_rows(report):
+        for row in stage_rows(report):
             table.add_row(*row)
         console.print(table)
         console.print(f"report folder: {out} (report.html: everything on one page)", highlight=False)

@@ -50,7 +50,7 @@ def learning_curve(history: list[float]) -> str | None:
 
 def context(report: Any, out: Path) -> dict[str, Any]:
     """What the template shows, from the report and the files already written into ``out``."""
-    from .pipeline import markdown_rows, refinement_text
+    from .report_text import refinement_text, stage_rows
     from .units import shown
 
     made = report.summary()["provenance"]
@@ -73,7 +73,7 @@ def context(report: Any, out: Path) -> dict[str, Any]:
         "title": report.model + (f", scenario {report.problem.scenario}" if report.problem.scenario else ""),
         "success": success, "verdict": verdict,
         "command": made.get("command", "cpqplan.pipeline.run (a library call)"), "settings": settings,
-        "stages": markdown_rows(report), "parameters": parameters,
+        "stages": stage_rows(report), "parameters": parameters,
         "states": list(enumerate(plan.changes())) if plan is not None else [],
         "controls": [plan.control_heading(n) for n in plan.actions()[0].controls] if plan and plan.actions() else [],
         "actions": [{"number": n, "states": s, "cells": c} for n, s, c in plan.action_rows()] if plan else [],

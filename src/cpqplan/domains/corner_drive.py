@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..robot import RobotParams
-from .statics import TIP_PITCH, approach1_layout
+from ..robot.params import TIP_PITCH
+from .statics import approach1_layout
 
 
 @dataclass(frozen=True)

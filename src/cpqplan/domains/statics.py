@@ -27,9 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..robot import RobotParams
+from ..robot.params import TIP_PITCH
 from .negotiator import Thresholds
-
-TIP_PITCH = 75.0  # deg: the executor's tip-over limit, the steepest pitch a climb may use
 
 
 @dataclass(frozen=True)

@@ -15,10 +15,10 @@ import pint
 
 from ..errors import ModelError
 from ..expressions import FloatFunction, UnitFunction, Unresolved, evaluate
-from ..semantics.envelope import envelope_forms
 from ..units import magnitude_in, registry, unit
 from . import conditions
 from . import constraints as C
+from .envelope import envelope_forms
 from .quantity import MAX_GRID, Quantity
 from .spec import Model as ModelSpec
 from .spec import Value, name_problem

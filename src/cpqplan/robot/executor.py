@@ -49,7 +49,7 @@ from ..execute.matching import unmet
 from ..execute.rollout import Impact, Rollout
 from .drive import Command, Drive
 from .observe import observe
-from .params import GRAVITY, RobotParams, simulated
+from .params import GRAVITY, TIP_PITCH, TIP_ROLL, RobotParams, simulated
 from .policy import ActionPolicy, Policy, derive_policy
 from .scenario import initial_pose
 from .skills import FlipperServo, SkillChooser
@@ -60,8 +60,6 @@ HEADING_BAND = 2.0  # deg, the abstraction's band of the heading hd
 SERVO_SHARE = 0.625  # the servo pushes with at most this share of the actuator's torque limit (50 of 80 N m)
 HOLD_SHARE = 1.0  # and holds a set-point it has reached with all of it: the robot's weight on the flippers
 # folds them at 50 N m (Approach 2's stance at 30 cm: from -123 to -170 deg)
-TIP_PITCH = 75.0  # deg
-TIP_ROLL = 35.0  # deg
 IMPACT_PITCH_RATE = 180.0  # deg/s
 STUCK_TIME = 8.0  # s
 STALL_TIME = 2.0  # s without an unmet target closing in: anticipate the next action's flipper set-point

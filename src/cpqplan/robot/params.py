@@ -17,6 +17,9 @@ DRIVEN = ("pos_x", "pos_y", "v", "hd", "theta_f", "theta_b")  # what the executo
 
 
 GRAVITY = 9.81  # m/s^2: MuJoCo's default, which the world keeps
+TIP_PITCH = 75.0  # deg: past this base pitch the robot is tipping over (the executor's failure; the steepest
+# pitch a climb may use in the statics, the scripted stances and the reward's pitch penalty)
+TIP_ROLL = 35.0  # deg: the same for roll
 
 def simulated(model: Any) -> bool:
     """Can the simulator build a robot for ``model`` (a compiled model) and execute its plans? It needs the

@@ -25,6 +25,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from .params import TIP_PITCH
+
 SUCCESS_BONUS = 100.0
 PROGRESS = 30.0
 ACTIONS = 30.0
@@ -32,7 +34,6 @@ TIME = 10.0
 PITCH = 10.0
 IMPACT = 10.0
 PITCH_FREE = 45.0  # deg
-PITCH_LIMIT = 75.0  # deg (the executor's tip-over limit)
 IMPACT_LIMIT = 0.99  # m/s (sqrt(2 g 5 cm), the executor's fall-impact limit)
 
 
@@ -69,7 +70,7 @@ def reward_parts(rollout: Any, *, n_actions: int, x0: float, x_goal: float, max_
     speed = 0.0
     if rollout.success and rollout.time_to_goal is not None and max_time > 0:
         speed = min(max(1.0 - rollout.time_to_goal / max_time, 0.0), 1.0)
-    pitch = min(max((rollout.peak_pitch - PITCH_FREE) / (PITCH_LIMIT - PITCH_FREE), 0.0), 1.0)
+    pitch = min(max((rollout.peak_pitch - PITCH_FREE) / (TIP_PITCH - PITCH_FREE), 0.0), 1.0)
     impact_value = rollout.peak_impact
     impact = 0.0 if not math.isfinite(impact_value) else min(max(impact_value / impact_limit, 0.0), 1.0)
     return RewardParts(bool(rollout.success), progress, actions, speed, pitch, impact)

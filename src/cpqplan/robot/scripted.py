@@ -12,10 +12,9 @@ from dataclasses import dataclass
 
 import mujoco
 
-from ..domains.statics import TIP_PITCH
 from .drive import Command, Drive
 from .observe import observe
-from .params import RobotParams
+from .params import TIP_PITCH, RobotParams
 from .world import Pose, build_world
 
 FLIPPER_RATE = 20.0  # deg/s: slow enough that the servo follows under load

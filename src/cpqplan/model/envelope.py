@@ -17,7 +17,7 @@ import math
 from collections.abc import Callable
 from fractions import Fraction
 
-from ..model.quantity import Quantity
+from .quantity import Quantity
 
 SAMPLES = 64
 TANGENTS = 9
