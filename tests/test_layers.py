@@ -1,5 +1,5 @@
-"""The package's layers (pyproject.toml, [tool.importlinter]; docs/architecture.md): each imports only the
-layers below it, checked by import-linter on the source tree."""
+"""The package's layers and the command line's (pyproject.toml, [tool.importlinter]; docs/architecture.md):
+each imports only the layers below it, checked by import-linter on the source tree."""
 
 from __future__ import annotations
 
@@ -20,4 +20,4 @@ def test_every_layer_imports_only_the_layers_below_it():
     assert command is not None, "import-linter is in the test extra"
     done = subprocess.run([command, "--no-cache"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-3000:]
-    assert "1 kept, 0 broken" in done.stdout
+    assert "2 kept, 0 broken" in done.stdout

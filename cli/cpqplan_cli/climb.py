@@ -12,10 +12,10 @@ from rich.table import Table
 
 from cpqplan.writing import write_json
 
+from .common import EXECUTION_FAILED
 from .output import output_file, output_folder
 
 console = Console()
-EXECUTION_FAILED = 7  # the plan was executed and the robot did not reach the goal (README, exit codes)
 
 
 def climb_cmd(
@@ -43,7 +43,7 @@ def climb_cmd(
     """Plan -> refine -> execute the step climb in MuJoCo -> report (success or why not)."""
     from cpqplan.climb import climb, height_text
 
-    from .app import _fail
+    from .common import _fail
     from .render import actions_table
 
     try:

@@ -12,7 +12,7 @@ from rich.table import Table
 
 from cpqplan.writing import write_json, write_text
 
-from .app import ExecutorOpt, SchedulerOpt
+from .common import ExecutorOpt, SchedulerOpt
 from .output import output_folder
 
 experiment_app = typer.Typer(no_args_is_help=True, help="Reproduce the seed paper's experiments.")
@@ -37,7 +37,7 @@ def table2_cmd(
 
     from cpqplan.experiments.table2 import CONFIGURATIONS, explicit_text, markdown, run_table2
 
-    from .app import _fail
+    from .common import _fail
 
     try:
         with Progress(TextColumn("Table 2"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.description}"),
@@ -100,7 +100,7 @@ def table5_cmd(
 
     from cpqplan.experiments.table5 import cell_text, markdown, paper_text, run_table5, table_rows
 
-    from .app import _fail
+    from .common import _fail
 
     chosen = [e.strip() for e in engines.split(",") if e.strip()]
     unknown = [e for e in chosen if e not in ("cpsat", "astar")]
@@ -160,7 +160,7 @@ def heights_cmd(
 
     from cpqplan.experiments.heights import Geometry, changes, csv_text, grid, plot, sweep
 
-    from .app import _check_scheduler, _fail
+    from .common import _check_scheduler, _fail
 
     _check_scheduler(executor, scheduler)
 

@@ -10,7 +10,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .app import JsonOpt, ModelArg, ProblemOpt, QuantOpt, ScenarioOpt, SemOpt, SetOpt, _fail, _load, _overrides
+from .common import JsonOpt, ModelArg, ProblemOpt, QuantOpt, ScenarioOpt, SemOpt, SetOpt, _fail, _load, _overrides
 
 console = Console()
 errors = Console(stderr=True)

@@ -12,7 +12,7 @@ from rich.table import Table
 
 from cpqplan.shipped import STATICS_MODELS
 
-from .app import ExecutorOpt, SchedulerOpt
+from .common import ExecutorOpt, SchedulerOpt
 from .experiment import experiment_app
 from .output import output_folder
 
@@ -43,7 +43,7 @@ def learning_cmd(
     from cpqplan.climb import height_text
     from cpqplan.experiments import learning as L
 
-    from .app import _check_scheduler, _fail
+    from .common import _check_scheduler, _fail
 
     chosen = tuple(h.strip() for h in heights.split(",") if h.strip())
     if not chosen and not approach2:
@@ -128,7 +128,7 @@ def envelope_cmd(
 
     from cpqplan.experiments import envelope as E
 
-    from .app import _check_scheduler, _fail
+    from .common import _check_scheduler, _fail
 
     _check_scheduler(executor, scheduler)
     if stop < start:
@@ -206,7 +206,7 @@ def agreement_cmd(
 
     from cpqplan.experiments import agreement as A
 
-    from .app import _check_scheduler, _fail
+    from .common import _check_scheduler, _fail
 
     _check_scheduler(executor, scheduler)
     envelope = envelope or [Path("envelope")]

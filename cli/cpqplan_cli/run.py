@@ -9,8 +9,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from .app import JsonOpt, ModelArg, QuantOpt, ScenarioOpt, SetOpt, _fail, _overrides, invocation
-from .climb import EXECUTION_FAILED
+from .common import EXECUTION_FAILED, JsonOpt, ModelArg, QuantOpt, ScenarioOpt, SetOpt, _fail, _overrides, invocation
 from .output import output_folder
 
 console = Console()
