@@ -57,6 +57,15 @@ def test_climb_10cm_reaches_the_goal_and_writes_its_files(tmp_path):
     assert summary["rollout"]["time_to_goal_s"] < 60
     assert json.loads((out / "plan.json").read_text())["length"] == summary["plan_length"]
     assert (out / "rollout.csv").stat().st_size > 100_000 and plot.stat().st_size > 20_000
+    # the report page, as for `run`: the command, the plan's states, its plots and the video inside
+    page = (out / "report.html").read_text()
+    command = page.split("<p><code>")[1].split("</code>")[0]
+    assert command.startswith("cpqplan climb --step-height 0.1m ") and "--workers 1" in command
+    assert f"--out {out}" in command and "goal reached" in page
+    assert page.count('src="data:image/png;base64,') == 2 and 'id="states"' in page
+    assert 'src="http' not in page
+    if video.exists():
+        assert 'src="data:image/gif;base64,' in page
     if video.exists():  # headless rendering may be unavailable on a machine without EGL/OSMesa
         assert video.stat().st_size > 100_000 and video.read_bytes()[:3] == b"GIF"
 

@@ -10,15 +10,16 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from cpqplan.writing import write_json
+from cpqplan.writing import write_json, write_text
 
-from .common import EXECUTION_FAILED
+from .common import EXECUTION_FAILED, invocation
 from .output import output_file, output_folder
 
 console = Console()
 
 
 def climb_cmd(
+    ctx: typer.Context,
     step_height: Annotated[str, typer.Option(help="Step height: a number in cm, or with a unit (0.2m).")] = "20",
     start: Annotated[str, typer.Option(help="The model's scenario: forward (facing the step) or reverse.")] = "forward",
     quantitative: Annotated[bool, typer.Option("--quantitative/--qualitative", metavar="",
@@ -73,6 +74,7 @@ def climb_cmd(
                 report.rollout.to_csv(out / "rollout.csv")
                 report.rollout.to_json(out / "rollout.json")
             write_json(out / "summary.json", summary)
+            _page(report, out, video, invocation(ctx))
         if plot is not None and report.rollout is not None:
             report.rollout.plot(plot)
     except Exception as exc:
@@ -85,6 +87,19 @@ def climb_cmd(
         raise typer.Exit(report.status.exit_code)
     if not report.success:
         raise typer.Exit(EXECUTION_FAILED)
+
+
+def _page(report, out: Path, video: Path | None, made: dict) -> None:
+    """report.html beside the climb's files, with the plan's and the rollout's plots it shows."""
+    from cpqplan.pipeline import from_climb
+    from cpqplan.plan_plot import plot_plan
+    from cpqplan.report_html import page
+    if report.plan is not None:
+        plot_plan(report.plan, out / "plan.png")
+    if report.rollout is not None:
+        report.rollout.plot(out / "rollout.png")
+    shown = video if video is not None and video.exists() else None
+    write_text(out / "report.html", page(from_climb(report, video=shown, invocation=made), out))
 
 
 def _print(report, actions_table) -> None:

@@ -171,6 +171,18 @@ def run(model: str | Path, scenario: str | None = None, *, overrides: Mapping[st
     return report
 
 
+def from_climb(climb: Any, *, video: Path | None = None, invocation: Mapping[str, Any] | None = None) -> RunReport:
+    """A climb's report (`cpqplan.climb.ClimbReport`) as a run's, for the report page (`report_html`): the
+    same plan, refinement and rollout, no learning."""
+    result = PlanResult(climb.status, climb.plan, "cpsat", {"seconds": round(climb.plan_seconds, 6)})
+    rollout = climb.rollout
+    return RunReport(climb.problem.model.name, climb.problem.scenario, climb.problem, result,
+                     refinement=climb.refinement, refinement_error=climb.refinement_error,
+                     simulated=rollout is not None, first_rollout=rollout, rollout=rollout,
+                     policy=rollout.policy if rollout is not None else None,
+                     stages={"plan": climb.plan_seconds}, video=video, invocation=dict(invocation or {}))
+
+
 def _refine(report: RunReport) -> None:
     began = time.perf_counter()
     report.refinement, report.refinement_error = refine_or_reason(report.plan, report.problem)
