@@ -4,7 +4,6 @@ the installed packages' metadata, nothing imported), and the command line that r
 from __future__ import annotations
 
 import platform
-from collections.abc import Sequence
 from importlib import metadata
 from typing import Any
 
@@ -23,11 +22,10 @@ def versions() -> dict[str, str]:
     return out
 
 
-def provenance(command: Sequence[str] | None = None, **settings: Any) -> dict[str, Any]:
-    """The record an output file carries: the command (where a command line ran), the versions, and the
-    settings that decide the result (``workers``, ``seed``)."""
-    out: dict[str, Any] = {} if command is None else {"command": list(command)}
-    return {**out, **settings, "versions": versions()}
+def provenance(**settings: Any) -> dict[str, Any]:
+    """The record an output file carries: the settings that decide the result (``workers``, ``seed``) and
+    the versions (the command line adds the command it ran: ``cpqplan_cli.common.invocation``)."""
+    return {**settings, "versions": versions()}
 
 
 def of_result(stats: dict[str, Any] | None) -> dict[str, Any]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import io
+import itertools
 from pathlib import Path
 from typing import Any
 
@@ -33,10 +34,7 @@ def learning_curve(history: list[float]) -> str | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    best, curve = -float("inf"), []
-    for reward in history:
-        best = max(best, reward)
-        curve.append(best)
+    curve = list(itertools.accumulate(history, max))
     fig, ax = plt.subplots(figsize=(6, 2.8))
     ax.plot(range(1, len(curve) + 1), curve, color="tab:green")
     ax.set_xlabel("trial")
